@@ -1,54 +1,227 @@
-"""The plan: a controller lowered to frozen, JSON-serialisable data.
+"""The plan: a controller lowered to frozen, typed, JSON-serialisable data.
 
-The plan is the only input of every backend (reference model, C renderer, FMU packager). It holds
-the interface with FMI value references, the constant tables of each fuzzy system, the ordered
-step operations and the state layout. Its SHA-256 keys build caches.
+The plan is the only input of every backend (reference model, step IR, C backends, FMU
+packager). It holds the interface with FMI value references, the constant tables of each fuzzy
+system (membership functions as the user wrote them), the ordered step operations and the state
+layout. ``to_json``/``from_json`` round-trip it exactly; ``validate()`` runs on load and after
+lowering; its SHA-256 ``digest`` keys every build cache.
+
+Expression trees are nested tuples: ``("num", v)``, ``("in" | "param" | "state" | "sig",
+name)`` and ``(op, arg, ...)`` for the operators of :data:`smfc_fmi.catalog.OPS`.
+
+This module imports only the catalogue and the errors: the description layer lowers into it,
+never the reverse.
 """
 
 from __future__ import annotations
 
-import copy
+import dataclasses
 import hashlib
 import json
 import math
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
+from typing import Any, Literal, Union
 
-from .describe.controller import Controller
-from .describe.expr import FuzzyCall, Op, Ref
+from . import catalog
 from .errors import DescriptionError
 
-SCHEMA = 1
+SCHEMA = 2
 #: status flags returned by every step implementation
 FLAG_NO_FIRE = 1  # a fuzzy system had no firing rule and returned its no_fire value
 FLAG_NONFINITE = 2  # an output was NaN or infinite
 
+#: an expression tree (see the module docstring)
+Tree = tuple[Any, ...]
+Number = Union[float, str]  # noqa: UP007 (a plain alias)
+REF_KINDS = ("in", "param", "state", "sig")
 
-def _num(v: float) -> float | str:
+
+def num(v: float) -> float | str:
     """JSON has no infinities: store them as strings."""
     return v if math.isfinite(v) else ("inf" if v > 0 else "-inf")
 
 
+def unnum(v: float | str) -> float:
+    return float(v)
+
+
+def tree_refs(t: Tree, kind: str) -> set[str]:
+    """Names of the ``kind`` references inside an expression tree."""
+    out: set[str] = set()
+    for node in walk_tree(t):
+        if node[0] == kind:
+            out.add(node[1])
+    return out
+
+
+def walk_tree(t: Tree) -> Iterator[Tree]:
+    """Every node of a tree, parents before children."""
+    yield t
+    if t[0] != "num" and t[0] not in REF_KINDS:
+        for a in t[1:]:
+            yield from walk_tree(a)
+
+
+def _tuples(x: Any) -> Any:
+    return tuple(_tuples(v) for v in x) if isinstance(x, list) else x
+
+
+# -- interface ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Quantity:
+    """An input, parameter or state: start/initial value and declared range or bounds."""
+
+    name: str
+    vr: int
+    value: float
+    min: float
+    max: float
+    unit: str = ""
+    description: str = ""
+    tunable: bool = True
+
+
+@dataclass(frozen=True)
+class Output:
+    name: str
+    vr: int
+    expr: Tree
+    unit: str = ""
+    description: str = ""
+
+
+# -- fuzzy systems ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class MF:
+    """A membership function as the user wrote it: the class and its arguments in order."""
+
+    shape: str
+    args: tuple[tuple[str, float | str], ...]
+
+    @property
+    def kind(self) -> str:
+        """The catalogue's evaluation kind (e.g. ``trap`` for a Triangle)."""
+        return catalog.MF_SHAPES[self.shape].kind
+
+    @cached_property
+    def coeffs(self) -> tuple[float, ...]:
+        """The evaluation coefficients every backend uses (derived, never stored)."""
+        return catalog.MF_SHAPES[self.shape].coeffs(dict(self.args))
+
+    @property
+    def written(self) -> str:
+        """``Triangle(-0.4, 0.0, 0.4)``: for comments in generated code."""
+        parts = [repr(v) if not isinstance(v, str) else f"{k}={v!r}" for k, v in self.args]
+        return f"{self.shape}({', '.join(parts)})"
+
+
+@dataclass(frozen=True)
+class FuzzyInput:
+    name: str
+    range: tuple[float, float]
+    labels: tuple[str, ...]
+    mfs: tuple[MF, ...]
+
+
+@dataclass(frozen=True)
+class FuzzySystem:
+    """A type-1 weighted-average system (``type="t1_wavg"``, zero-order ``consequents`` or
+    first-order rows [c0, a_1, ..., a_p]) or an interval type-2 one (``type="it2"``,
+    ``c_lo``/``c_hi``, ``reducer``, ``q``). Antecedents: MF index per input, -1 = any."""
+
+    name: str
+    type: Literal["t1_wavg", "it2"]
+    tnorm: str
+    no_fire: float
+    inputs: tuple[FuzzyInput, ...]
+    antecedents: tuple[tuple[int, ...], ...]
+    order: int = 0
+    consequents: tuple[Any, ...] = ()
+    c_lo: tuple[float, ...] = ()
+    c_hi: tuple[float, ...] = ()
+    reducer: str = ""
+    q: float = 0.5
+
+    @property
+    def it2(self) -> bool:
+        return self.type == "it2"
+
+    @property
+    def n_rules(self) -> int:
+        return len(self.antecedents)
+
+
+# -- step ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ExprStep:
+    """``target = expr``."""
+
+    target: str
+    expr: Tree
+    description: str = ""
+    kind: Literal["expr"] = "expr"
+
+
+@dataclass(frozen=True)
+class FuzzyStep:
+    """One evaluation of fuzzy system ``system`` on ``args``: its crisp output goes to
+    ``target``, the other outputs asked for (y_l, y_r, h<i>, h_lo<i>, h_hi<i>) to the signals
+    named in ``extra`` (what, signal), sorted by what."""
+
+    target: str
+    system: str
+    args: tuple[Tree, ...]
+    extra: tuple[tuple[str, str], ...] = ()
+    description: str = ""
+    hidden: bool = False
+    kind: Literal["fuzzy"] = "fuzzy"
+
+
+Step = Union[ExprStep, FuzzyStep]  # noqa: UP007
+
+
+@dataclass(frozen=True)
+class Update:
+    """x_{k+1} = clip(x_k + T rate_k, min, max) (method ``euler``)."""
+
+    state: str
+    rate: Tree
+    method: str = "euler"
+    description: str = ""
+
+
+_SECTIONS = ("inputs", "outputs", "parameters", "states")
+
+
 @dataclass(frozen=True, eq=False)
 class Plan:
-    data: dict[str, Any]
+    name: str
+    sample_time: float
+    inputs: tuple[Quantity, ...]
+    outputs: tuple[Output, ...]
+    parameters: tuple[Quantity, ...]
+    states: tuple[Quantity, ...]
+    fuzzy_systems: tuple[FuzzySystem, ...]
+    steps: tuple[Step, ...]
+    updates: tuple[Update, ...]
+    description: str = ""
+    schema: int = SCHEMA
 
-    # -- accessors (copies are never needed: callers must not mutate) ----------------------
-    @property
-    def name(self) -> str:
-        return self.data["name"]
+    # -- serialisation ------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            d[f.name] = _plain(getattr(self, f.name))
+        return d
 
-    @property
-    def sample_time(self) -> float:
-        return self.data["sample_time"]
-
-    def __getitem__(self, key: str) -> Any:
-        return self.data[key]
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), sort_keys=True, indent=1)
 
     @cached_property
     def json(self) -> str:
-        return json.dumps(self.data, sort_keys=True, indent=1)
+        return self.to_json()
 
     @cached_property
     def digest(self) -> str:
@@ -56,102 +229,247 @@ class Plan:
 
     @classmethod
     def from_json(cls, text: str) -> Plan:
-        data = json.loads(text)
-        if data.get("schema") != SCHEMA:
-            raise DescriptionError("plan.schema", data.get("schema"), f"expected {SCHEMA}")
-        return cls(data)
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise DescriptionError("plan", text[:40], f"not JSON: {exc}") from None
+        return cls.from_dict(data)
 
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Plan:
+        if not isinstance(data, Mapping) or data.get("schema") != SCHEMA:
+            got = data.get("schema") if isinstance(data, Mapping) else data
+            raise DescriptionError("plan.schema", got, f"expected {SCHEMA}")
+        try:
+            plan = cls(
+                name=data["name"], sample_time=float(data["sample_time"]),
+                description=data.get("description", ""),
+                inputs=tuple(_quantity(q) for q in data["inputs"]),
+                outputs=tuple(Output(o["name"], int(o["vr"]), _tuples(o["expr"]),
+                                     o.get("unit", ""), o.get("description", ""))
+                              for o in data["outputs"]),
+                parameters=tuple(_quantity(q) for q in data["parameters"]),
+                states=tuple(_quantity(q) for q in data["states"]),
+                fuzzy_systems=tuple(_system(fs) for fs in data["fuzzy_systems"]),
+                steps=tuple(_step(s) for s in data["steps"]),
+                updates=tuple(Update(u["state"], _tuples(u["rate"]), u.get("method", "euler"),
+                                     u.get("description", "")) for u in data["updates"]))
+        except (KeyError, TypeError, ValueError) as exc:
+            if isinstance(exc, DescriptionError):
+                raise
+            raise DescriptionError("plan", type(exc).__name__, f"malformed: {exc}") from None
+        return plan.validate()
+
+    # -- accessors ---------------------------------------------------------------------------
     def names(self, section: str) -> list[str]:
-        return [q["name"] for q in self.data[section]]
+        return [q.name for q in getattr(self, section)]
+
+    def system(self, name: str) -> FuzzySystem:
+        for fs in self.fuzzy_systems:
+            if fs.name == name:
+                return fs
+        raise DescriptionError("fuzzy_system", name, "unknown")
+
+    def trees(self) -> list[Tree]:
+        """Every expression tree the step evaluates, in step order."""
+        out: list[Tree] = []
+        for s in self.steps:
+            out += list(s.args) if isinstance(s, FuzzyStep) else [s.expr]
+        return out + [o.expr for o in self.outputs] + [u.rate for u in self.updates]
+
+    def uses(self, kind: str) -> set[str]:
+        """Names of the ``kind`` references (in, param, state, sig) the step reads."""
+        return set().union(*(tree_refs(t, kind) for t in self.trees()))
 
     def with_parameters(self, **values: float) -> Plan:
-        """A copy with other parameter values (for tuning); names are checked."""
-        data = copy.deepcopy(self.data)
-        known = {p["name"]: p for p in data["parameters"]}
+        """A copy with other parameter values (for tuning); names and values are checked."""
+        known = {p.name for p in self.parameters}
         for k, v in values.items():
             if k not in known:
                 raise DescriptionError("parameter", k, f"unknown; known: {sorted(known)}")
-            if not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise DescriptionError(f"parameter[{k}]", v, "must be a finite number")
-            known[k]["value"] = float(v)
-        return Plan(data)
+        params = tuple(dataclasses.replace(p, value=float(values[p.name]))
+                       if p.name in values else p for p in self.parameters)
+        return dataclasses.replace(self, parameters=params).validate()
+
+    # -- validation ----------------------------------------------------------------------------
+    def validate(self) -> Plan:
+        """Check the plan as a whole (names, references, operators, tables, value references);
+        raises :class:`DescriptionError` naming the field and the value. Returns ``self``."""
+        _validate(self)
+        return self
 
 
-def _hoist(c: Controller) -> list[dict]:
-    """Ordered step operations. A fuzzy system evaluated on the same arguments is one step,
-    placed where it is first used: its crisp output goes to ``target`` and the other outputs
-    asked for (``what`` of :class:`FuzzyCall`: y_l, y_r, h<i>, h_lo<i>, h_hi<i>) to the signals
-    named in ``extra``. Unnamed uses get hidden signals ``<owner>_fz<k>[_<what>]``."""
-    steps: list[dict] = []
-    groups: dict[tuple[str, str], dict] = {}
+def _plain(x: Any) -> Any:
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return {f.name: _plain(getattr(x, f.name)) for f in dataclasses.fields(x)}
+    if isinstance(x, (tuple, list)):
+        return [_plain(v) for v in x]
+    if isinstance(x, float):
+        return num(x)
+    return x
 
-    def fuzzy(e: FuzzyCall, owner: str, name: str | None, desc: str = "") -> str:
-        args = [walk(a, owner).tree() for a in e.args]
-        key = (e.system.name, json.dumps(args))
-        step = groups.get(key)
-        if step is None:
-            target = name if name is not None and e.what == "y" else f"{owner}_fz{len(groups) + 1}"
-            step = {"kind": "fuzzy", "target": target, "system": e.system.name, "args": args,
-                    "extra": {}, "description": desc, "hidden": target != name}
-            groups[key] = step
-            steps.append(step)
-        have = step["target"] if e.what == "y" else step["extra"].get(e.what)
-        if have is None:
-            have = name if name is not None else f"{step['target']}_{e.what}"
-            step["extra"][e.what] = have
-        return have
 
-    def walk(e, owner: str):
-        if isinstance(e, FuzzyCall):
-            return Ref("sig", fuzzy(e, owner, None))
-        if isinstance(e, Op):
-            return Op(e.op, tuple(walk(a, owner) for a in e.args))
-        return e
+def _quantity(q: Mapping[str, Any]) -> Quantity:
+    return Quantity(q["name"], int(q["vr"]), float(q["value"]), unnum(q["min"]), unnum(q["max"]),
+                    q.get("unit", ""), q.get("description", ""), bool(q.get("tunable", True)))
 
-    for name, expr, desc in c.signals:
-        if isinstance(expr, FuzzyCall):
-            sig = fuzzy(expr, name, name, desc)
-            if sig != name:  # the value was computed earlier under another name
-                steps.append({"kind": "expr", "target": name, "expr": ["sig", sig],
-                              "description": desc})
+
+def _system(fs: Mapping[str, Any]) -> FuzzySystem:
+    inputs = tuple(FuzzyInput(i["name"], (float(i["range"][0]), float(i["range"][1])),
+                              tuple(i["labels"]),
+                              tuple(MF(m["shape"], tuple((k, v) for k, v in m["args"]))
+                                    for m in i["mfs"])) for i in fs["inputs"])
+    return FuzzySystem(
+        name=fs["name"], type=fs["type"], tnorm=fs["tnorm"], no_fire=float(fs["no_fire"]),
+        inputs=inputs, antecedents=_tuples(fs["antecedents"]), order=int(fs.get("order", 0)),
+        consequents=_tuples(fs.get("consequents", [])), c_lo=_tuples(fs.get("c_lo", [])),
+        c_hi=_tuples(fs.get("c_hi", [])), reducer=fs.get("reducer", ""), q=float(fs.get("q", 0.5)))
+
+
+def _step(s: Mapping[str, Any]) -> Step:
+    if s["kind"] == "expr":
+        return ExprStep(s["target"], _tuples(s["expr"]), s.get("description", ""))
+    if s["kind"] == "fuzzy":
+        return FuzzyStep(s["target"], s["system"], _tuples(s["args"]), _tuples(s.get("extra", [])),
+                         s.get("description", ""), bool(s.get("hidden", False)))
+    raise DescriptionError(f"step[{s.get('target')}].kind", s["kind"], "must be expr or fuzzy")
+
+
+def _check_tree(t: Tree, where: str, known: Mapping[str, set[str]]) -> None:
+    for node in walk_tree(t):
+        k = node[0]
+        if k == "num":
+            if len(node) != 2 or isinstance(node[1], bool) or not isinstance(node[1], (int, float)) \
+                    or not math.isfinite(node[1]):
+                raise DescriptionError(where, node, "a constant must be a finite number")
+        elif k in REF_KINDS:
+            if node[1] not in known[k]:
+                raise DescriptionError(where, node[1], f"refers to an unknown or later {k}")
+        elif k not in catalog.OPS:
+            raise DescriptionError(f"{where}.op", k, f"unknown operator; known: {sorted(catalog.OPS)}")
+        elif catalog.OPS[k].arity != len(node) - 1:
+            raise DescriptionError(f"{where}.op", k, f"takes {catalog.OPS[k].arity} arguments, "
+                                   f"got {len(node) - 1}")
+
+
+def _validate_system(fs: FuzzySystem) -> None:
+    where = f"fuzzy_system[{fs.name}]"
+    if fs.type not in ("t1_wavg", "it2"):
+        raise DescriptionError(f"{where}.type", fs.type, "must be t1_wavg or it2")
+    if fs.tnorm not in catalog.TNORMS:
+        raise DescriptionError(f"{where}.tnorm", fs.tnorm, f"must be one of {tuple(catalog.TNORMS)}")
+    if not fs.inputs:
+        raise DescriptionError(f"{where}.inputs", [], "needs at least one input")
+    for inp in fs.inputs:
+        if len(inp.labels) != len(inp.mfs) or not inp.mfs:
+            raise DescriptionError(f"{where}.inputs[{inp.name}].mfs", len(inp.mfs),
+                                   f"needs one MF per label ({len(inp.labels)})")
+        for label, mf in zip(inp.labels, inp.mfs):
+            shape = catalog.MF_SHAPES.get(mf.shape)
+            w = f"{where}.inputs[{inp.name}].mfs[{label}]"
+            if shape is None:
+                raise DescriptionError(f"{w}.shape", mf.shape, f"must be one of {sorted(catalog.MF_SHAPES)}")
+            if tuple(k for k, _ in mf.args) != shape.params:
+                raise DescriptionError(f"{w}.args", [k for k, _ in mf.args], f"expected {shape.params}")
+            if catalog.MF_KINDS[shape.kind].it2 and not fs.it2:
+                raise DescriptionError(w, mf.shape, "a type-1 system needs type-1 MFs")
+    n = len(fs.antecedents)
+    if n == 0:
+        raise DescriptionError(f"{where}.antecedents", [], "the rule base is empty")
+    for r, ante in enumerate(fs.antecedents):
+        if len(ante) != len(fs.inputs) or not all(
+                isinstance(i, int) and -1 <= i < len(fs.inputs[j].mfs) for j, i in enumerate(ante)):
+            raise DescriptionError(f"{where}.antecedents[{r}]", list(ante), "MF index out of range")
+    if fs.it2:
+        if fs.reducer not in catalog.REDUCERS:
+            raise DescriptionError(f"{where}.reducer", fs.reducer,
+                                   f"must be one of {tuple(catalog.REDUCERS)}")
+        if len(fs.c_lo) != n or len(fs.c_hi) != n:
+            raise DescriptionError(f"{where}.consequents", [len(fs.c_lo), len(fs.c_hi)],
+                                   f"one per rule ({n})")
+        if any(lo > hi for lo, hi in zip(fs.c_lo, fs.c_hi)):
+            raise DescriptionError(f"{where}.consequents", "c_lo > c_hi", "needs lo <= hi")
+        if not 0.0 <= fs.q <= 1.0:
+            raise DescriptionError(f"{where}.q", fs.q, "must be in [0, 1]")
+    else:
+        if len(fs.consequents) != n:
+            raise DescriptionError(f"{where}.consequents", len(fs.consequents), f"one per rule ({n})")
+        if fs.order not in (0, 1):
+            raise DescriptionError(f"{where}.order", fs.order, "must be 0 or 1")
+        width = len(fs.inputs) + 1
+        if fs.order and any(not isinstance(c, tuple) or len(c) != width for c in fs.consequents):
+            raise DescriptionError(f"{where}.consequents", "rows",
+                                   f"first-order rows have {width} entries")
+
+
+def _validate(p: Plan) -> None:
+    if p.schema != SCHEMA:
+        raise DescriptionError("plan.schema", p.schema, f"expected {SCHEMA}")
+    catalog.check_identifier("controller.name", p.name)
+    if not (math.isfinite(p.sample_time) and p.sample_time > 0.0):
+        raise DescriptionError("controller.sample_time", p.sample_time, "must be finite and > 0")
+    if not p.outputs:
+        raise DescriptionError(f"controller[{p.name}].outputs", [], "declares no output")
+    if not p.inputs:
+        raise DescriptionError(f"controller[{p.name}].inputs", [], "declares no input")
+    seen: dict[str, str] = {}
+    vrs: set[int] = set()
+    for section in _SECTIONS:
+        for q in getattr(p, section):
+            catalog.check_identifier(f"{section[:-1]}.name", q.name)
+            key = f"out:{q.name}" if section == "outputs" else q.name
+            if key in seen:
+                raise DescriptionError(f"{section[:-1]}.name", q.name, f"already used by a {seen[key]}")
+            seen[key] = section[:-1]
+            if q.vr in vrs:
+                raise DescriptionError(f"{section[:-1]}[{q.name}].vr", q.vr, "value reference used twice")
+            vrs.add(q.vr)
+            if isinstance(q, Quantity):
+                if not (math.isfinite(q.value) and q.min <= q.value <= q.max):
+                    raise DescriptionError(f"{section[:-1]}[{q.name}].value", q.value,
+                                           f"must be finite and in [{q.min!r}, {q.max!r}]")
+    systems = {fs.name: fs for fs in p.fuzzy_systems}
+    if len(systems) != len(p.fuzzy_systems):
+        raise DescriptionError("fuzzy_systems", [fs.name for fs in p.fuzzy_systems], "names must be unique")
+    for fs in p.fuzzy_systems:
+        _validate_system(fs)
+    known: dict[str, set[str]] = {"in": set(p.names("inputs")), "param": set(p.names("parameters")),
+                                  "state": set(p.names("states")), "sig": set()}
+    for s in p.steps:
+        where = f"step[{s.target}]"
+        if isinstance(s, FuzzyStep):
+            sys_ = systems.get(s.system)
+            if sys_ is None:
+                raise DescriptionError(f"{where}.system", s.system, "unknown fuzzy system")
+            if len(s.args) != len(sys_.inputs):
+                raise DescriptionError(f"{where}.args", len(s.args),
+                                       f"{sys_.name} takes {len(sys_.inputs)}")
+            for a in s.args:
+                _check_tree(a, where, known)
+            for what, sig in s.extra:
+                catalog.check_fuzzy_output(f"{where}.extra", what, sys_.it2, sys_.n_rules)
+                known["sig"].add(sig)
         else:
-            steps.append({"kind": "expr", "target": name, "expr": walk(expr, name).tree(),
-                          "description": desc})
-    return steps
+            _check_tree(s.expr, where, known)
+        if s.target in known["sig"] and not isinstance(s, FuzzyStep):
+            raise DescriptionError(f"{where}.target", s.target, "assigned twice")
+        known["sig"].add(s.target)
+    for o in p.outputs:
+        _check_tree(o.expr, f"output[{o.name}]", known)
+    states = set(p.names("states"))
+    for u in p.updates:
+        if u.state not in states:
+            raise DescriptionError("update.state", u.state, "is not a declared state")
+        if u.method not in catalog.DISCRETISATIONS:
+            raise DescriptionError(f"update[{u.state}].method", u.method,
+                                   f"must be one of {catalog.DISCRETISATIONS}")
+        _check_tree(u.rate, f"update[{u.state}].rate", known)
+    if len({u.state for u in p.updates}) != len(p.updates):
+        raise DescriptionError("updates", [u.state for u in p.updates], "one law per state")
 
 
-def lower(c: Controller) -> Plan:
-    """Check the description as a whole and lower it to a :class:`Plan`."""
-    if not c.outputs:
-        raise DescriptionError(f"controller[{c.name}].outputs", [], "declares no output")
-    if not c.inputs:
-        raise DescriptionError(f"controller[{c.name}].inputs", [], "declares no input")
-    for o in c.outputs:
-        if any(isinstance(n, FuzzyCall) for n in [o[1]]):
-            raise DescriptionError(f"output[{o[0]}]", "fuzzy call",
-                                   "declare the fuzzy call as a signal and output the signal")
-    vr = iter(range(1, 1 << 30))
-
-    def quantities(qs, extra=lambda q: {}):
-        return [{"name": q.name, "vr": next(vr), "value": q.value, "min": _num(q.lo),
-                 "max": _num(q.hi), "unit": q.unit, "description": q.description, **extra(q)}
-                for q in qs]
-
-    data = {
-        "schema": SCHEMA,
-        "name": c.name,
-        "description": c.description,
-        "sample_time": c.sample_time,
-        "inputs": quantities(c.inputs),
-        "outputs": [{"name": n, "vr": next(vr), "expr": e.tree(), "unit": u, "description": d}
-                    for n, e, u, d in c.outputs],
-        "parameters": quantities(c.parameters, lambda q: {"tunable": q.tunable}),
-        "states": quantities(c.states),
-        "fuzzy_systems": [fs.lower() for fs in c.fuzzy_systems.values()],
-        "steps": _hoist(c),
-        "updates": [{"state": s, "rate": c.updates[s][0].tree(), "method": "euler",
-                     "description": c.updates[s][1]} for s in (q.name for q in c.states)
-                    if s in c.updates],
-    }
-    return Plan(data)
-
+def sections(plan: Plan) -> Sequence[tuple[str, Sequence[Quantity | Output]]]:
+    """(section name, members) of the interface, in value-reference order."""
+    return [(s, getattr(plan, s)) for s in _SECTIONS]

@@ -1,5 +1,7 @@
-"""C code generation: plan -> C99 source (float64 and float32) through jinja2 templates."""
+"""C code generation: plan -> step IR -> numeric backend -> C99 through the jinja2 templates."""
 
-from .render import NUMERICS, render_cdef, render_config, render_controller, write_controller
+from ..backends import NUMERICS
+from .render import render_cdef, render_config, render_controller, runtime_files, write_controller
 
-__all__ = ["NUMERICS", "render_cdef", "render_config", "render_controller", "write_controller"]
+__all__ = ["NUMERICS", "render_cdef", "render_config", "render_controller", "runtime_files",
+           "write_controller"]

@@ -3,16 +3,9 @@
 from __future__ import annotations
 
 import math
-import re
 
+from ..catalog import check_identifier
 from ..errors import DescriptionError
-
-_IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-_C_KEYWORDS = frozenset(
-    "auto break case char const continue default do double else enum extern float for goto if "
-    "inline int long register restrict return short signed sizeof static struct switch typedef "
-    "union unsigned void volatile while time".split()
-)
 
 
 def finite(field: str, value: object) -> float:
@@ -40,12 +33,8 @@ def nonnegative(field: str, value: object) -> float:
 
 
 def identifier(field: str, value: object) -> str:
-    """A name usable as a C identifier and an FMI variable name."""
-    if not isinstance(value, str) or not _IDENT.match(value):
-        raise DescriptionError(field, value, "must match [A-Za-z][A-Za-z0-9_]*")
-    if value in _C_KEYWORDS:
-        raise DescriptionError(field, value, "is a reserved word")
-    return value
+    """A name usable as a C identifier and an FMI variable name (the catalogue's rule)."""
+    return check_identifier(field, value)
 
 
 def interval(field: str, value: object) -> tuple[float, float]:

@@ -14,12 +14,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .. import catalog
 from ..errors import DescriptionError
+from ..plan import Plan
 from .checks import finite, identifier, interval, positive
 from .expr import Expr, ExprLike, FuzzyCall, Ref, _wrap
 from .fuzzy import FuzzySystem
+from .lower import lower
 
-DISCRETISATIONS = ("euler",)
+DISCRETISATIONS = catalog.DISCRETISATIONS
 
 
 @dataclass(frozen=True)
@@ -160,8 +163,6 @@ class Controller:
         for a in args:
             self._collect_fuzzy(field, a)
 
-    def lower(self):
+    def lower(self) -> Plan:
         """Validate the whole description and return its :class:`~smfc_fmi.plan.Plan`."""
-        from ..plan import lower
-
         return lower(self)

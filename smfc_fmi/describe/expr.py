@@ -4,8 +4,9 @@ An expression is an immutable tree built with Python operators and the functions
 plan serialises it as nested lists; the reference model evaluates it in float64 and the C
 renderer prints it with the target's numeric type. Node kinds:
 
-``["num", v]``, ``["in", name]``, ``["param", name]``, ``["state", name]``, ``["sig", name]``,
-``["fuzzy", system_name, [args...]]`` and ``[op, args...]`` for the operators in ``OPS``.
+``("num", v)``, ``("in", name)``, ``("param", name)``, ``("state", name)``, ``("sig", name)``,
+``("fuzzy", system_name, (args...), what)`` and ``(op, args...)`` for the operators of
+:data:`smfc_fmi.catalog.OPS`.
 """
 
 from __future__ import annotations
@@ -14,14 +15,11 @@ import math
 from dataclasses import dataclass
 from typing import Union
 
+from .. import catalog
 from ..errors import DescriptionError
 
-#: operator name -> arity; the semantics are fixed here and mirrored by every backend.
-OPS: dict[str, int] = {
-    "add": 2, "sub": 2, "mul": 2, "div": 2, "neg": 1,
-    "abs": 1, "sign": 1, "sat": 1, "sin": 1, "cos": 1, "exp": 1, "tanh": 1, "sqrt": 1,
-    "min": 2, "max": 2, "clip": 3,
-}
+#: operator name -> arity (the catalogue defines every operator once)
+OPS: dict[str, int] = {name: op.arity for name, op in catalog.OPS.items()}
 
 ExprLike = Union["Expr", int, float]  # noqa: UP007 (a forward reference)
 
@@ -41,7 +39,7 @@ class Expr:
 
     __slots__ = ()
 
-    def tree(self) -> list:
+    def tree(self) -> tuple:
         raise NotImplementedError
 
     def refs(self) -> set[tuple[str, str]]:
@@ -87,7 +85,7 @@ class Expr:
         return f"Expr({self.tree()!r})"
 
 
-def _collect(t: list, out: set[tuple[str, str]]) -> None:
+def _collect(t: tuple, out: set[tuple[str, str]]) -> None:
     kind = t[0]
     if kind in ("in", "param", "state", "sig"):
         out.add((kind, t[1]))
@@ -104,8 +102,8 @@ def _collect(t: list, out: set[tuple[str, str]]) -> None:
 class Const(Expr):
     value: float
 
-    def tree(self) -> list:
-        return ["num", self.value]
+    def tree(self) -> tuple:
+        return ("num", self.value)
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,8 +113,8 @@ class Ref(Expr):
     kind: str
     name: str
 
-    def tree(self) -> list:
-        return [self.kind, self.name]
+    def tree(self) -> tuple:
+        return (self.kind, self.name)
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,8 +126,8 @@ class Op(Expr):
         if OPS.get(self.op) != len(self.args):
             raise DescriptionError("expression.op", self.op, "unknown operator or wrong arity")
 
-    def tree(self) -> list:
-        return [self.op, *(a.tree() for a in self.args)]
+    def tree(self) -> tuple:
+        return (self.op, *(a.tree() for a in self.args))
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,8 +143,8 @@ class FuzzyCall(Expr):
     args: tuple[Expr, ...]
     what: str = "y"
 
-    def tree(self) -> list:
-        return ["fuzzy", self.system.name, [a.tree() for a in self.args], self.what]  # type: ignore[attr-defined]
+    def tree(self) -> tuple:
+        return ("fuzzy", self.system.name, tuple(a.tree() for a in self.args), self.what)  # type: ignore[attr-defined]
 
 
 def _f(op: str):

@@ -10,14 +10,15 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+from .. import catalog, plan
 from ..errors import DescriptionError
 from .checks import finite, identifier, interval
 from .expr import ExprLike, FuzzyCall, _wrap
 from .mf import IT2MembershipFunction, MembershipFunction
 
-TNORMS = ("prod", "min")
+TNORMS = tuple(catalog.TNORMS)
 #: type reducers of interval type-2 systems (smfc_fmi.fuzzy.type_reduce methods)
-REDUCERS = ("km", "ekm", "iasc", "eiasc", "sortfree", "nt", "bmm", "first_order", "wm")
+REDUCERS = tuple(catalog.REDUCERS)
 _MF_TYPES = (MembershipFunction, IT2MembershipFunction)
 
 
@@ -189,38 +190,37 @@ class FuzzySystem:
         """Normalised firing h_i = f_i / sum(f) (the fuzzy basis function; 0 when none fires)."""
         return self._call(f"h{self._rule_index(i)}", args)
 
-    def _antecedents(self) -> list[list[int]]:
-        ante: list[list[int]] = []
+    def _antecedents(self) -> tuple[tuple[int, ...], ...]:
+        ante: list[tuple[int, ...]] = []
         for r in self.rules:
             if isinstance(r, _GridRule):
-                ante.append([r.i, r.j])
+                ante.append((r.i, r.j))
             else:
-                ante.append([-1 if lab is None else v.labels.index(lab)
-                             for v, lab in zip(self.inputs, r.when)])
-        return ante
+                ante.append(tuple(-1 if lab is None else v.labels.index(lab)
+                                  for v, lab in zip(self.inputs, r.when)))
+        return tuple(ante)
 
-    def _inputs_plan(self) -> list[dict]:
-        return [{"name": v.name, "range": list(v.range), "labels": v.labels,
-                 "mfs": [mf.lower() for mf in v.terms.values()]} for v in self.inputs]
+    def _inputs_plan(self) -> tuple[plan.FuzzyInput, ...]:
+        return tuple(plan.FuzzyInput(v.name, (float(v.range[0]), float(v.range[1])),
+                                     tuple(v.labels), tuple(mf.lower() for mf in v.terms.values()))
+                     for v in self.inputs)
 
-    def lower(self) -> dict:
-        """Plan entry: MF tables per input, rule antecedent indices (-1 = any) and consequents
-        (numbers, or for first-order TSK rows [c0, a_1, ..., a_p])."""
+    def lower(self) -> plan.FuzzySystem:
+        """Plan entry: MFs per input as written, rule antecedent indices (-1 = any) and
+        consequents (numbers, or for first-order TSK rows [c0, a_1, ..., a_p])."""
         cons = [self._consequent(f"rules[{k}].then", r.then) for k, r in enumerate(self.rules)]
         order = 1 if any(isinstance(c, Linear) for c in cons) else 0
+        rows: tuple[object, ...]
         if order:
-            rows = [c.row() if isinstance(c, Linear) else [float(c)] + [0.0] * len(self.inputs)
-                    for c in cons]
-        return {
-            "name": self.name,
-            "type": "t1_wavg",
-            "order": order,
-            "tnorm": self.tnorm,
-            "no_fire": float(self.no_fire),
-            "inputs": self._inputs_plan(),
-            "antecedents": self._antecedents(),
-            "consequents": rows if order else [float(c) for c in cons],
-        }
+            rows = tuple(tuple(c.row()) if isinstance(c, Linear)
+                         else (float(c),) + (0.0,) * len(self.inputs)  # type: ignore[arg-type]
+                         for c in cons)
+        else:
+            rows = tuple(float(c) for c in cons)  # type: ignore[arg-type]
+        return plan.FuzzySystem(
+            name=self.name, type="t1_wavg", tnorm=self.tnorm, no_fire=float(self.no_fire),
+            inputs=self._inputs_plan(), antecedents=self._antecedents(), order=order,
+            consequents=rows)
 
 
 @dataclass(frozen=True, eq=False)
@@ -280,17 +280,11 @@ class IT2FuzzySystem(FuzzySystem):
         """Normalised upper firing f_hi_i / sum(f_hi) (6.204; 0 when every f_hi is 0)."""
         return self._call(f"h_hi{self._rule_index(i)}", args)
 
-    def lower(self) -> dict:
+    def lower(self) -> plan.FuzzySystem:
         cons = [self._consequent(f"rules[{k}].then", r.then) for k, r in enumerate(self.rules)]
-        return {
-            "name": self.name,
-            "type": "it2",
-            "tnorm": self.tnorm,
-            "no_fire": float(self.no_fire),
-            "reducer": self.reducer,
-            "q": float(self.q),
-            "inputs": self._inputs_plan(),
-            "antecedents": self._antecedents(),
-            "c_lo": [float(c[0]) for c in cons],
-            "c_hi": [float(c[1]) for c in cons],
-        }
+        return plan.FuzzySystem(
+            name=self.name, type="it2", tnorm=self.tnorm, no_fire=float(self.no_fire),
+            inputs=self._inputs_plan(), antecedents=self._antecedents(),
+            c_lo=tuple(float(c[0]) for c in cons),  # type: ignore[index]
+            c_hi=tuple(float(c[1]) for c in cons),  # type: ignore[index]
+            reducer=self.reducer, q=float(self.q))

@@ -1,8 +1,9 @@
 """Type-1 membership functions (book eq. 3.6-3.9).
 
-Each class validates its parameters when it is built and lowers to ``(kind, coeffs)``: the
-coefficients every backend evaluates with the same formula (reciprocals are taken once here,
-so the reference model and the generated C multiply by identical constants).
+Each class validates its parameters when it is built and lowers to a plan
+:class:`~smfc_fmi.plan.MF` holding its class name and arguments as written; the catalogue
+(:data:`smfc_fmi.catalog.MF_SHAPES`) turns them into the coefficients of an evaluation kind,
+the same constants for every backend (reciprocals are taken once there):
 
 | kind     | coeffs          | value                                                |
 |----------|-----------------|------------------------------------------------------|
@@ -16,25 +17,29 @@ so the reference model and the generated C multiply by identical constants).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from ..errors import DescriptionError
+from ..plan import MF
 from .checks import finite, positive
 
 #: Gaussian scale conventions: "2sigma2" is exp(-d^2/(2 s^2)) (3.7); "sigma2" is exp(-d^2/s^2) (6.203).
 GAUSS_SCALES = ("2sigma2", "sigma2")
 
 
+def _lower(mf: object) -> MF:
+    """The plan entry: the class name and the arguments as written (the catalogue derives the
+    evaluation coefficients from them)."""
+    args = tuple((f.name, v if isinstance(v, str) else float(v))
+                 for f in fields(mf) for v in [getattr(mf, f.name)])  # type: ignore[arg-type]
+    return MF(type(mf).__name__, args)
+
+
 class MembershipFunction:
-    """Base class: ``lower()`` gives the plan entry ``{"kind": ..., "coeffs": [...]}``."""
+    """Base class of type-1 MFs: ``lower()`` gives the plan's :class:`~smfc_fmi.plan.MF`."""
 
-    kind: str = ""
-
-    def coeffs(self) -> list[float]:
-        raise NotImplementedError
-
-    def lower(self) -> dict:
-        return {"kind": self.kind, "coeffs": self.coeffs()}
+    def lower(self) -> MF:
+        return _lower(self)
 
 
 def _ordered(name: str, **pts: float) -> list[float]:
@@ -53,7 +58,6 @@ class Trapezoid(MembershipFunction):
     b: float
     c: float
     d: float
-    kind = "trap"
 
     def __post_init__(self) -> None:
         _ordered("trapezoid", a=self.a, b=self.b, c=self.c, d=self.d)
@@ -62,8 +66,6 @@ class Trapezoid(MembershipFunction):
         if self.c == self.d:
             raise DescriptionError("trapezoid.d", self.d, "must be > c (use RightShoulder)")
 
-    def coeffs(self) -> list[float]:
-        return [float(self.a), float(self.d), 1.0 / (self.b - self.a), 1.0 / (self.d - self.c)]
 
 
 @dataclass(frozen=True)
@@ -73,7 +75,6 @@ class Triangle(MembershipFunction):
     a: float
     b: float
     c: float
-    kind = "trap"
 
     def __post_init__(self) -> None:
         _ordered("triangle", a=self.a, b=self.b, c=self.c)
@@ -82,8 +83,6 @@ class Triangle(MembershipFunction):
         if self.b == self.c:
             raise DescriptionError("triangle.c", self.c, "must be > b (a degenerate triangle)")
 
-    def coeffs(self) -> list[float]:
-        return [float(self.a), float(self.c), 1.0 / (self.b - self.a), 1.0 / (self.c - self.b)]
 
 
 @dataclass(frozen=True)
@@ -92,15 +91,12 @@ class LeftShoulder(MembershipFunction):
 
     a: float
     b: float
-    kind = "lshoulder"
 
     def __post_init__(self) -> None:
         _ordered("left_shoulder", a=self.a, b=self.b)
         if self.a == self.b:
             raise DescriptionError("left_shoulder.b", self.b, "must be > a")
 
-    def coeffs(self) -> list[float]:
-        return [float(self.b), 1.0 / (self.b - self.a)]
 
 
 @dataclass(frozen=True)
@@ -109,15 +105,12 @@ class RightShoulder(MembershipFunction):
 
     a: float
     b: float
-    kind = "rshoulder"
 
     def __post_init__(self) -> None:
         _ordered("right_shoulder", a=self.a, b=self.b)
         if self.a == self.b:
             raise DescriptionError("right_shoulder.b", self.b, "must be > a")
 
-    def coeffs(self) -> list[float]:
-        return [float(self.a), 1.0 / (self.b - self.a)]
 
 
 @dataclass(frozen=True)
@@ -127,7 +120,6 @@ class Gaussian(MembershipFunction):
     mean: float
     sigma: float
     scale: str = "2sigma2"
-    kind = "gauss"
 
     def __post_init__(self) -> None:
         finite("gaussian.mean", self.mean)
@@ -135,9 +127,6 @@ class Gaussian(MembershipFunction):
         if self.scale not in GAUSS_SCALES:
             raise DescriptionError("gaussian.scale", self.scale, f"must be one of {GAUSS_SCALES}")
 
-    def coeffs(self) -> list[float]:
-        s2 = float(self.sigma) * float(self.sigma)
-        return [float(self.mean), 1.0 / (2.0 * s2) if self.scale == "2sigma2" else 1.0 / s2]
 
 
 @dataclass(frozen=True)
@@ -147,15 +136,12 @@ class Bell(MembershipFunction):
     a: float
     b: float
     c: float
-    kind = "bell"
 
     def __post_init__(self) -> None:
         positive("bell.a", self.a)
         positive("bell.b", self.b)
         finite("bell.c", self.c)
 
-    def coeffs(self) -> list[float]:
-        return [float(self.c), 1.0 / float(self.a), 2.0 * float(self.b)]
 
 
 @dataclass(frozen=True)
@@ -164,22 +150,19 @@ class Sigmoid(MembershipFunction):
 
     a: float
     m: float
-    kind = "sigmoid"
 
     def __post_init__(self) -> None:
         if finite("sigmoid.a", self.a) == 0.0:
             raise DescriptionError("sigmoid.a", self.a, "must be non-zero")
         finite("sigmoid.m", self.m)
 
-    def coeffs(self) -> list[float]:
-        return [float(self.a), float(self.m)]
 
 
 # -- interval type-2 membership functions (3.14-3.19, 6.203): each gives [mu_lo(x), mu_hi(x)] --
 
 
 class IT2MembershipFunction:
-    """Base class of interval type-2 MFs; ``lower()`` gives ``{"kind", "coeffs"}`` like type-1.
+    """Base class of interval type-2 MFs; ``lower()`` gives a plan MF like type-1.
 
     | kind       | coeffs                         | lower / upper                                   |
     |------------|--------------------------------|-------------------------------------------------|
@@ -191,18 +174,10 @@ class IT2MembershipFunction:
     | it2_ellip  | c, 1/d, a1, 1/a1, a2, 1/a2     | (1 - |(x-c)/d|^a)^(1/a), a1 upper, a2 lower     |
     """
 
-    kind: str = ""
-
-    def coeffs(self) -> list[float]:
-        raise NotImplementedError
-
-    def lower(self) -> dict:
-        return {"kind": self.kind, "coeffs": self.coeffs()}
+    def lower(self) -> MF:
+        return _lower(self)
 
 
-def _gauss_k(sigma: float, scale: str) -> float:
-    s2 = float(sigma) * float(sigma)
-    return 1.0 / (2.0 * s2) if scale == "2sigma2" else 1.0 / s2
 
 
 def _scale(name: str, scale: str) -> None:
@@ -218,16 +193,12 @@ class IT2GaussianMean(IT2MembershipFunction):
     m2: float
     sigma: float
     scale: str = "2sigma2"
-    kind = "it2_gmean"
 
     def __post_init__(self) -> None:
         _ordered("it2_gaussian_mean", m1=self.m1, m2=self.m2)
         positive("it2_gaussian_mean.sigma", self.sigma)
         _scale("it2_gaussian_mean", self.scale)
 
-    def coeffs(self) -> list[float]:
-        m1, m2 = float(self.m1), float(self.m2)
-        return [m1, m2, 0.5 * (m1 + m2), _gauss_k(self.sigma, self.scale)]
 
 
 @dataclass(frozen=True)
@@ -239,7 +210,6 @@ class IT2GaussianSigma(IT2MembershipFunction):
     sigma1: float
     sigma2: float
     scale: str = "2sigma2"
-    kind = "it2_gsigma"
 
     def __post_init__(self) -> None:
         finite("it2_gaussian_sigma.mean", self.mean)
@@ -248,8 +218,6 @@ class IT2GaussianSigma(IT2MembershipFunction):
         _ordered("it2_gaussian_sigma", sigma1=self.sigma1, sigma2=self.sigma2)
         _scale("it2_gaussian_sigma", self.scale)
 
-    def coeffs(self) -> list[float]:
-        return [float(self.mean), _gauss_k(self.sigma1, self.scale), _gauss_k(self.sigma2, self.scale)]
 
 
 @dataclass(frozen=True)
@@ -259,7 +227,6 @@ class IT2TriangleWidth(IT2MembershipFunction):
     c: float
     d1: float
     d2: float
-    kind = "it2_twidth"
 
     def __post_init__(self) -> None:
         finite("it2_triangle_width.c", self.c)
@@ -267,8 +234,6 @@ class IT2TriangleWidth(IT2MembershipFunction):
         positive("it2_triangle_width.d2", self.d2)
         _ordered("it2_triangle_width", d1=self.d1, d2=self.d2)
 
-    def coeffs(self) -> list[float]:
-        return [float(self.c), 1.0 / float(self.d1), 1.0 / float(self.d2)]
 
 
 @dataclass(frozen=True)
@@ -278,15 +243,11 @@ class IT2TriangleCentre(IT2MembershipFunction):
     c1: float
     c2: float
     d: float
-    kind = "it2_tcentre"
 
     def __post_init__(self) -> None:
         _ordered("it2_triangle_centre", c1=self.c1, c2=self.c2)
         positive("it2_triangle_centre.d", self.d)
 
-    def coeffs(self) -> list[float]:
-        c1, c2 = float(self.c1), float(self.c2)
-        return [c1, c2, 0.5 * (c1 + c2), 1.0 / float(self.d)]
 
 
 @dataclass(frozen=True)
@@ -298,7 +259,6 @@ class IT2Elliptic(IT2MembershipFunction):
     d: float
     a1: float
     a2: float
-    kind = "it2_ellip"
 
     def __post_init__(self) -> None:
         finite("it2_elliptic.c", self.c)
@@ -309,6 +269,3 @@ class IT2Elliptic(IT2MembershipFunction):
         if a2 > 1.0:
             raise DescriptionError("it2_elliptic.a2", self.a2, "must be in (0, 1]")
 
-    def coeffs(self) -> list[float]:
-        a1, a2 = float(self.a1), float(self.a2)
-        return [float(self.c), 1.0 / float(self.d), a1, 1.0 / a1, a2, 1.0 / a2]

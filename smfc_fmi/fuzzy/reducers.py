@@ -42,11 +42,13 @@ from bisect import bisect_left
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from .. import catalog
+
 Pair = tuple[float, float]
 Left = Callable[[list[float], list[float], list[float]], float]
 
 #: every method name :func:`type_reduce` accepts
-METHODS: tuple[str, ...] = ("km", "ekm", "iasc", "eiasc", "sortfree", "nt", "bmm", "first_order", "wm")
+METHODS: tuple[str, ...] = tuple(catalog.REDUCERS)
 #: the exact (iterative) methods; the others are closed-form approximations
 ITERATIVE: tuple[str, ...] = ("km", "ekm", "iasc", "eiasc", "sortfree")
 
@@ -546,6 +548,13 @@ def _reduce(method: str, cl: list[float], ch: list[float], fl: list[float], fh: 
         return y, y
     b = _wm_bounds(cl, ch, fl, fh)
     return 0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3])
+
+
+def reduce_interval(method: str, cl: list[float], ch: list[float], fl: list[float],
+                    fh: list[float], q: float) -> Pair:
+    """(y_l, y_r) of already validated inputs with at least one f_hi > 0 (the reference model's
+    entry: no copies, no checks)."""
+    return _reduce(method, cl, ch, fl, fh, q)
 
 
 def _wm_bounds(cl: list[float], ch: list[float], fl: list[float], fh: list[float]) -> tuple[float, ...]:

@@ -1,0 +1,142 @@
+"""What every numeric backend provides to the one template set (templates/controller/).
+
+A backend is an object (``float64``, ``float32``, ``q16.16``); the numeric is a string only at
+the CLI and API edge (:func:`smfc_fmi.backends.get`). :meth:`Backend.printer` binds it to one
+plan's step IR and prints every IR statement as C, one operation per line with its comment;
+everything else -- the file layout, the fuzzy tables' shape, the step's structure -- is the
+templates'.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Any
+
+from ..ir import Alias, Commit, FuzzyEval, Let, OutputIR, StepIR, Val
+from ..ir import lower as lower_ir
+from ..plan import FuzzySystem, Plan, Quantity
+
+#: files of c_runtime/ every controller needs, whatever its numeric
+COMMON_RUNTIME: tuple[str, ...] = ("smfc_runtime.h", "smfc_enums.h")
+
+
+@dataclass(frozen=True)
+class Line:
+    """One C statement (or declaration) and the comment that explains it."""
+
+    code: str
+    comment: str = ""
+
+    def __str__(self) -> str:
+        return f"{self.code} /* {comment(self.comment)} */" if self.comment else self.code
+
+
+#: how each reference kind is read inside <name>_step (``self`` and ``in`` are its arguments)
+ACCESS: dict[str, str] = {"in": "in->{}", "param": "self->p.{}", "state": "self->x.{}",
+                          "sig": "sig_{}", "tmp": "{}", "next": "n_{}"}
+
+
+def c_name(v: Val) -> str:
+    """C text of a named value (not a literal)."""
+    return ACCESS[v.kind].format(v.name)
+
+
+def comment(text: str) -> str:
+    """Text safe inside a one-line ``/* */`` comment."""
+    return " ".join(str(text).split()).replace("*/", "* /").replace("??", "? ?")
+
+
+class Printer(ABC):
+    """A backend bound to one step IR."""
+
+    def __init__(self, backend: Backend, ir: StepIR) -> None:
+        self.backend = backend
+        self.ir = ir
+
+    @abstractmethod
+    def let(self, st: Let) -> list[Line]: ...
+
+    @abstractmethod
+    def alias(self, st: Alias) -> list[Line]: ...
+
+    @abstractmethod
+    def fuzzy_args(self, st: FuzzyEval) -> tuple[list[Line], list[str]]:
+        """Statements that bring the arguments into the system's input formats, and the C
+        values of the arguments."""
+
+    @abstractmethod
+    def output(self, o: OutputIR) -> tuple[list[Line], str, str]:
+        """(statements, C value, format note) of one output."""
+
+    @abstractmethod
+    def commit(self, c: Commit) -> Line: ...
+
+    @abstractmethod
+    def system(self, fs: FuzzySystem) -> dict[str, Any]:
+        """Template context of one fuzzy system's constant tables."""
+
+    @abstractmethod
+    def member(self, q: Quantity, kind: str) -> dict[str, Any]:
+        """A member of the parameter/state/input struct: C initialiser and notes."""
+
+    @abstractmethod
+    def output_member(self, name: str) -> dict[str, Any]: ...
+
+    @abstractmethod
+    def nonfinite(self, outputs: list[str]) -> str:
+        """The C condition under which the step raises SMFC_FLAG_NONFINITE."""
+
+    def extra_note(self, st: FuzzyEval, kind: str) -> str:
+        """Format note of an extra output of a fuzzy evaluation (empty for floats)."""
+        return ""
+
+    def report(self) -> dict[str, Any] | None:
+        """The per-value format report (``numeric.json``), for backends that have one."""
+        return None
+
+    def statement(self, st: Let | Alias) -> list[Line]:
+        return self.let(st) if isinstance(st, Let) else self.alias(st)
+
+
+class Backend(ABC):
+    """One numeric: its C type, literals, runtime files and statement printer."""
+
+    #: the numeric's name at the CLI and API edge
+    name: str
+    #: C type of every value in generated code
+    ctype: str
+    #: suffix of the runtime functions and types of this arithmetic (_f, _q)
+    sfx: str
+    #: the macro smfc_config.h defines
+    config_macro: str
+    #: the C type ``ctype`` stands for (cffi declarations)
+    value_type: str
+    #: what a value is, for the generated files' headers
+    value_note: str
+    #: how the host boundary converts doubles
+    host_note: str
+    #: fixed point (raw integer values with per-value formats)
+    fixed: bool = False
+
+    @abstractmethod
+    def printer(self, ir: StepIR) -> Printer: ...
+
+    @abstractmethod
+    def literal(self, v: float) -> str: ...
+
+    @abstractmethod
+    def runtime_files(self, plan: Plan, extended: bool) -> tuple[str, ...]:
+        """The c_runtime/ files a plan's generated C needs in this numeric."""
+
+    @abstractmethod
+    def step_headers(self, plan: Plan, extended: bool) -> tuple[str, ...]:
+        """The runtime headers a generated step includes."""
+
+    def supports(self, plan: Plan) -> None:
+        """Raise :class:`~smfc_fmi.errors.DescriptionError` naming what this backend cannot
+        build (default: everything the plan holds is supported)."""
+        self.printer(lower_ir(plan))
+
+    def __repr__(self) -> str:
+        return f"<backend {self.name}>"

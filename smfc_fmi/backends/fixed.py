@@ -1,0 +1,672 @@
+"""The fixed-point backend (numeric ``"q16.16"``): formats, tables and C of every IR operation.
+
+From the plan alone (declared ranges of inputs, parameters and states; MF breakpoints and
+consequents of the fuzzy systems) it derives, by the catalogue's interval rules in step order,
+the format of every value of the step IR, and prints every operation as one call of
+``c_runtime/smfc_fix.h`` with the shift amounts as constants. Nothing is retyped: the formats
+are a function of the plan and are written next to the C as ``numeric.json``.
+
+Format rules:
+
+* a value is an ``int32_t`` raw r with ``f`` fraction bits, value = r / 2^f, ``Q(32-f).f``;
+* ``frac_for(lo, hi)``: f = 30 - ceil(log2(max(|lo|, |hi|))) clamped to [16, 30] -- one bit of
+  headroom over the declared (or derived) range, and never coarser than Q16.16; unbounded
+  ranges (``"inf"`` in the plan) and ranges wider than +-32768 get Q16.16 and saturate there;
+* every value is clamped to its format, so the interval used downstream is the declared or
+  derived interval intersected with the format's representable range;
+* literals take the most fraction bits that fit (up to 30; up to 62 - f_other + f_result as a
+  factor of a product, so T = 1e-3 keeps 31 significant bits);
+* grades, firings, sin, cos, tanh, sign and sat are Q2.30;
+* a fuzzy system's input format covers its variable's range and every MF breakpoint; its
+  output format is the finest one with n_rules * 2^30 * max|c| < 2^63 (exact 64-bit sums);
+  for a first-order TSK system max|c| bounds every rule output c0 + sum a_j x_j over the
+  input formats; for an interval type-2 system it is the finest with n_rules * max|c| <
+  2^31 (every type-reducer sum exact, c_runtime/smfc_tr_q.h);
+* pow-based MFs: the Bell keeps its centre on the input's grid and log2(1/a) - fx as an exact
+  Q32.32 offset, 2b with 31 significant bits; the elliptic IT2 MF keeps c and d on the input's
+  grid and a1, a2 with 31 significant bits (c_runtime/smfc_fuzzy_q.h, smfc_fzx_q.h);
+* extra outputs: y_l, y_r in the system's output format, normalised firings h_i, h_lo_i,
+  h_hi_i in Q2.30.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from .. import catalog
+from ..errors import DescriptionError
+from ..ir import Alias, Commit, FuzzyEval, Let, OutputIR, StepIR, Val
+from ..ir import lower as lower_ir
+from ..plan import FuzzySystem, Plan, Quantity
+from .base import COMMON_RUNTIME, Backend, Line, Printer, c_name, comment
+
+DEFAULT_FRAC = 16
+MAX_FRAC = 30
+Q_MAX = 2**31 - 1
+#: fraction bits of grades, firings, sin, cos, tanh, sign and sat results
+UNIT_FRAC = 30
+LOG2E = 1.0 / math.log(2.0)
+
+
+def q_name(frac: int) -> str:
+    """``Q16.16`` style name (integer bits include the sign bit)."""
+    return f"Q{32 - frac}.{frac}"
+
+
+def limit(frac: int) -> float:
+    """Largest representable magnitude of a format."""
+    return Q_MAX / 2.0**frac
+
+
+def frac_for(lo: float, hi: float, floor: int = DEFAULT_FRAC) -> int:
+    """Fraction bits for values in [lo, hi] (see the module docstring)."""
+    r = max(abs(lo), abs(hi))
+    if not math.isfinite(r):
+        return DEFAULT_FRAC
+    if r == 0.0:
+        return MAX_FRAC
+    m = math.ceil(math.log2(r))
+    if 2.0 ** (m - 1) >= r:  # guard log2 rounding at powers of two
+        m -= 1
+    return max(floor, min(MAX_FRAC, 30 - m))
+
+
+def max_frac(v: float, cap: int = MAX_FRAC) -> int:
+    """Most fraction bits with |v| 2^f <= 2^31 - 1 (at most ``cap``)."""
+    if v == 0.0:
+        return min(cap, MAX_FRAC)
+    f = cap
+    while f > -64 and abs(v) * 2.0**f > Q_MAX:
+        f -= 1
+    return f
+
+
+def q_raw(v: float, frac: int) -> int:
+    """round(v 2^frac), ties up, saturated -- exactly smfc_q_from_double of smfc_fix_host.h."""
+    if math.isnan(v):
+        return 0
+    y = v * 2.0**frac
+    if y >= Q_MAX:
+        return Q_MAX
+    if y <= -Q_MAX:
+        return -Q_MAX
+    return math.floor(y + 0.5)
+
+
+def _mul(a: float, b: float) -> float:
+    return 0.0 if a == 0.0 or b == 0.0 else a * b
+
+
+@dataclass(frozen=True)
+class QVal:
+    """A lowered expression: C code, fraction bits and the value interval."""
+
+    code: str
+    frac: int
+    lo: float
+    hi: float
+    literal: float | None = None
+
+    @property
+    def fmt(self) -> dict[str, Any]:
+        return {"frac": self.frac, "q": q_name(self.frac), "range": [_js(self.lo), _js(self.hi)]}
+
+
+def _js(v: float) -> float | str:
+    return v if math.isfinite(v) else ("inf" if v > 0 else "-inf")
+
+
+def _clamp_iv(lo: float, hi: float, frac: int) -> tuple[float, float]:
+    m = limit(frac)
+    return max(-m, min(lo, m)), max(-m, min(hi, m))
+
+
+# -- fuzzy systems ------------------------------------------------------------------------------
+#: fraction bits of a pow exponent (2b, a1, a2) at most: smfc_q_mul_log2 takes fp <= 62
+POW_FRAC_MAX = 62
+#: guard bits of the first-order TSK rule outputs (SMFC_QTSK_GUARD of smfc_fzx_q.h)
+TSK_GUARD = 8
+#: the IT2 reducers keep max|c| n below this (exact int64 sums, smfc_tr_q.h)
+IT2_SUM_LIMIT = 2**31
+
+
+def _coef(k: float, fx: int, target: int, where: str, spare: int = 0) -> tuple[int, int]:
+    """(raw, shift) so that (d_raw * raw) >> shift has ``target`` fraction bits for a
+    difference d with fx fraction bits; as many significant bits as fit (``spare`` bits
+    fewer: |raw| < 2^(31 - spare))."""
+    fk = max_frac(k, cap=62 - fx + target) - spare
+    if fx + fk - target < 0:
+        fk = target - fx
+        if abs(k) * 2.0**fk > Q_MAX:
+            raise DescriptionError(where, k, f"too steep for the input format {q_name(fx)}")
+    sh = fx + fk - target
+    if sh > 62:
+        raise DescriptionError(where, k, "coefficient too small for fixed point")
+    return q_raw(k, fk), sh
+
+
+def _gauss_coef(k: float, fx: int, w: str) -> tuple[int, int]:
+    """s = sqrt(k log2 e) so that z = |x - m| s (Q3.29) gives exp(-(x-m)^2 k) = 2^-(z^2)."""
+    return _coef(math.sqrt(k * LOG2E), fx, 29, w, spare=1)
+
+
+def _pow_exp(v: float, w: str) -> tuple[int, int]:
+    """(raw, fraction bits) of a pow exponent v > 0 (31 significant bits)."""
+    if not (v > 0.0 and math.isfinite(v)):
+        raise DescriptionError(w, v, "a pow exponent must be finite and > 0")
+    f = max_frac(v, cap=POW_FRAC_MAX)
+    if f < 0:
+        raise DescriptionError(w, v, "pow exponent too large for fixed point")
+    raw = q_raw(v, f)
+    if raw < 1:
+        raise DescriptionError(w, v, "pow exponent too small for fixed point")
+    return raw, f
+
+
+def _i32(v: int) -> int:
+    """The int32 with the bit pattern of the low 32 bits of v."""
+    v &= 0xFFFFFFFF
+    return v - 2**32 if v >= 2**31 else v
+
+
+def _lower_mf(kind: str, c: list[float], fx: int, w: str) -> tuple[list[int], list[int]]:
+    """(p[4], sh[2]) of one MF in the input format fx (layout: c_runtime/smfc_fuzzy_q.h and
+    smfc_fzx_q.h)."""
+    if kind == "trap":
+        ka, sa = _coef(c[2], fx, UNIT_FRAC, w)
+        kd, sd = _coef(c[3], fx, UNIT_FRAC, w)
+        return [q_raw(c[0], fx), q_raw(c[1], fx), ka, kd], [sa, sd]
+    if kind in ("lshoulder", "rshoulder"):
+        k, s = _coef(c[1], fx, UNIT_FRAC, w)
+        return [q_raw(c[0], fx), k, 0, 0], [s, 0]
+    if kind == "gauss":
+        k, s = _gauss_coef(c[1], fx, w)
+        return [q_raw(c[0], fx), k, 0, 0], [s, 0]
+    if kind == "bell":  # 1 / (1 + |(x - c) ia|^(2b)), coeffs c, ia, 2b
+        p2b, fp = _pow_exp(c[2], w)
+        if not c[1] > 0.0:
+            raise DescriptionError(w, c[1], "bell: 1/a must be > 0")
+        off = round((math.log2(c[1]) - fx) * 2.0**32)  # log2(1/a) - fx, Q32.32
+        return [q_raw(c[0], fx), off >> 32, _i32(off), p2b], [fp, 0]
+    if kind == "it2_ellip":  # c, 1/d, a1, 1/a1, a2, 1/a2: c and d on the input's grid
+        d = q_raw(1.0 / c[1], fx)
+        if d < 1:
+            raise DescriptionError(w, 1.0 / c[1], f"elliptic half-width below the input "
+                                   f"resolution of {q_name(fx)}")
+        a1, f1 = _pow_exp(c[2], w)
+        a2, f2 = _pow_exp(c[4], w)
+        return [q_raw(c[0], fx), d, a1, a2], [f1, f2]
+    if kind == "sigmoid":  # 1 / (1 + exp(-a (x - m))), coeffs a, m
+        k, s = _coef(c[0] * LOG2E, fx, 32, w, spare=1)
+        return [q_raw(c[1], fx), k, 0, 0], [s, 0]
+    if kind == "it2_gmean":  # m1, m2, mid, k
+        k, s = _gauss_coef(c[3], fx, w)
+        return [q_raw(c[0], fx), q_raw(c[1], fx), q_raw(c[2], fx), k], [s, 0]
+    if kind == "it2_gsigma":  # m, k_lo, k_hi
+        k1, s1 = _gauss_coef(c[1], fx, w)
+        k2, s2 = _gauss_coef(c[2], fx, w)
+        return [q_raw(c[0], fx), k1, k2, 0], [s1, s2]
+    if kind == "it2_twidth":  # c, 1/d1, 1/d2
+        k1, s1 = _coef(c[1], fx, UNIT_FRAC, w)
+        k2, s2 = _coef(c[2], fx, UNIT_FRAC, w)
+        return [q_raw(c[0], fx), k1, k2, 0], [s1, s2]
+    if kind == "it2_tcentre":  # c1, c2, mid, 1/d
+        k, s = _coef(c[3], fx, UNIT_FRAC, w)
+        return [q_raw(c[0], fx), q_raw(c[1], fx), q_raw(c[2], fx), k], [s, 0]
+    raise DescriptionError(w, kind, "internal: unknown MF kind")
+
+
+def _inputs(fs: FuzzySystem, where: str) -> list[dict[str, Any]]:
+    """Input formats (covering the range and every breakpoint) and MF tables."""
+    inputs = []
+    for inp in fs.inputs:
+        pts = [float(v) for v in inp.range]
+        for mf in inp.mfs:
+            pts += catalog.MF_KINDS[mf.kind].points(mf.coeffs)
+        r = max(abs(p) for p in pts)
+        fx = frac_for(-r, r)
+        if r > limit(fx):
+            raise DescriptionError(f"{where}.inputs[{inp.name}]", r,
+                                   "MF breakpoints exceed the fixed-point range")
+        mfs = []
+        for label, mf in zip(inp.labels, inp.mfs):
+            w = f"{where}.inputs[{inp.name}].mfs[{label}]"
+            p, sh = _lower_mf(mf.kind, list(mf.coeffs), fx, w)
+            mfs.append({"label": label, "kind": catalog.MF_KINDS[mf.kind].enum, "p": p, "sh": sh,
+                        "written": mf.written})
+        inputs.append({"name": inp.name, "range": inp.range, "frac": fx, "mfs": mfs})
+    return inputs
+
+
+def _wavg_frac(lo: float, hi: float, n: int) -> int:
+    """The finest format of a weighted average of values in [lo, hi] with n Q2.30 firings
+    whose sums stay exact: n 2^30 (max|v| 2^f + 1) < 2^63."""
+    fy = frac_for(lo, hi)
+    rmax = max(abs(lo), abs(hi))
+    while fy > 0 and n * 2.0**30 * (rmax * 2.0**fy + 1.0) >= 2.0**63:
+        fy -= 1
+    return fy
+
+
+def fuzzy_system(fs: FuzzySystem, arg_ranges: list[tuple[float, float]] | None = None) -> dict[str, Any]:
+    """Formats and integer tables of one type-1 weighted-average system (zero-order or
+    first-order TSK). A first-order row y_i = c0 + sum a_j x_j is bounded with x_j over
+    ``arg_ranges`` (default: the whole input format)."""
+    where = f"fuzzy_system[{fs.name}]"
+    if fs.it2:
+        raise DescriptionError(f"{where}.type", fs.type, "not a type-1 system")
+    order = fs.order
+    inputs = _inputs(fs, where)
+    n = fs.n_rules
+    nf = fs.no_fire
+    if not order:
+        cons = [float(c) for c in fs.consequents]
+        lo, hi = min(cons + [nf]), max(cons + [nf])
+        fy = _wavg_frac(lo, hi, n)
+        return {"inputs": inputs, "frac": fy, "lo": lo, "hi": hi, "order": 0,
+                "cons": [q_raw(c, fy) for c in cons], "no_fire": q_raw(nf, fy)}
+    rows = [[float(v) for v in r] for r in fs.consequents]
+    xr = []
+    for j, inp in enumerate(inputs):
+        m = limit(inp["frac"])
+        a, b = arg_ranges[j] if arg_ranges else (-m, m)
+        xr.append((max(-m, a), min(m, b)))
+    bounds = []
+    for r in rows:
+        blo = bhi = r[0]
+        for a, (xl, xh) in zip(r[1:], xr):
+            blo += min(_mul(a, xl), _mul(a, xh))
+            bhi += max(_mul(a, xl), _mul(a, xh))
+        bounds.append((blo, bhi))
+    lo = min([b[0] for b in bounds] + [nf])
+    hi = max([b[1] for b in bounds] + [nf])
+    fy = _wavg_frac(lo, hi, n)
+    if max(abs(lo), abs(hi)) > limit(fy):
+        raise DescriptionError(f"{where}.consequents", [lo, hi], "first-order rule outputs "
+                               "exceed the fixed-point range")
+    facc = fy + TSK_GUARD
+    shifts, cols = [], []
+    for j, inp in enumerate(inputs):
+        amax = max(abs(r[1 + j]) for r in rows)
+        fa = max_frac(amax, cap=62 - inp["frac"] + facc)
+        sh = fa + inp["frac"] - facc
+        if sh < 0:
+            raise DescriptionError(f"{where}.consequents", amax, "first-order coefficient too "
+                                   "large for fixed point")
+        shifts.append(sh)
+        cols.append(fa)
+    raw_rows = [[q_raw(r[0], fy)] + [q_raw(a, fa) for a, fa in zip(r[1:], cols)] for r in rows]
+    lim = min(Q_MAX, q_raw(max(abs(lo), abs(hi)), fy) + 1)
+    return {"inputs": inputs, "frac": fy, "lo": lo, "hi": hi, "order": 1,
+            "cons": [row[0] for row in raw_rows], "rows": raw_rows, "tsk_sh": shifts,
+            "tsk_frac": cols, "tsk_lim": lim, "no_fire": q_raw(nf, fy)}
+
+
+def it2_system(fs: FuzzySystem) -> dict[str, Any]:
+    """Formats and integer tables of one interval type-2 system: Q2.30 grades and firings,
+    consequents in the finest format with max|c| n < 2^31 (exact reducer sums)."""
+    where = f"fuzzy_system[{fs.name}]"
+    if not fs.it2:
+        raise DescriptionError(f"{where}.type", fs.type, "not an IT2 system")
+    inputs = _inputs(fs, where)
+    c_lo = list(fs.c_lo)
+    c_hi = list(fs.c_hi)
+    nf = fs.no_fire
+    n = len(c_lo)
+    lo, hi = min(c_lo + c_hi + [nf]), max(c_lo + c_hi + [nf])
+    rmax = max(abs(lo), abs(hi))
+    fy = frac_for(lo, hi)
+    while fy > 0 and n * (rmax * 2.0**fy + 1.0) >= IT2_SUM_LIMIT:
+        fy -= 1
+    if n * (rmax * 2.0**fy + 1.0) >= IT2_SUM_LIMIT:
+        raise DescriptionError(f"{where}.consequents", rmax, f"{n} rules with consequents up to "
+                               "this magnitude do not fit the fixed-point reducers")
+    return {"inputs": inputs, "frac": fy, "lo": lo, "hi": hi,
+            "c_lo": [q_raw(c, fy) for c in c_lo], "c_hi": [q_raw(c, fy) for c in c_hi],
+            "no_fire": q_raw(nf, fy), "q": q_raw(fs.q, UNIT_FRAC)}
+
+
+def system_tables(fs: FuzzySystem) -> dict[str, Any]:
+    """Formats and integer tables of one fuzzy system of the plan."""
+    return it2_system(fs) if fs.it2 else fuzzy_system(fs)
+
+
+#: the C function of every fixed-point operation (c_runtime/smfc_fix.h)
+def qfn(op: str) -> str:
+    return f"smfc_{op}_q"
+
+
+class FixedPrinter(Printer):
+    """Formats of every value of one step IR and the C of its operations."""
+
+    backend: FixedBackend
+
+    def __init__(self, backend: FixedBackend, ir: StepIR) -> None:
+        super().__init__(backend, ir)
+        plan = ir.plan
+        self._args: dict[int, list[str]] = {}
+        self.warnings: list[str] = []
+        self.vals: dict[tuple[str, str], QVal] = {}
+        self.members: dict[str, dict[str, QVal]] = {"in": {}, "param": {}, "state": {}, "out": {}}
+        for kind, qs in (("in", plan.inputs), ("param", plan.parameters), ("state", plan.states)):
+            for q in qs:
+                f = frac_for(q.min, q.max)
+                r = max(abs(q.min), abs(q.max))
+                if r > limit(f) and math.isfinite(r):
+                    section = {"in": "input", "param": "parameter", "state": "state"}[kind]
+                    self.warnings.append(f"{section} {q.name}: declared range [{q.min!r}, "
+                                         f"{q.max!r}] exceeds {q_name(f)}; saturates at "
+                                         f"+-{limit(f):.6g}")
+                clo, chi = _clamp_iv(q.min, q.max, f)
+                v = QVal(c_name(Val(kind, q.name, (q.min, q.max))), f, clo, chi)
+                self.vals[(kind, q.name)] = v
+                self.members[kind][q.name] = v
+        self.systems = {fs.name: system_tables(fs) for fs in plan.fuzzy_systems}
+        self.lines: dict[int, list[Line]] = {}
+        self.signal_formats: dict[str, dict[str, Any]] = {}
+        self.out_code: dict[str, tuple[list[Line], str, str]] = {}
+        for sig in ir.signals:
+            for st in sig.stmts:
+                self.lines[id(st)] = self._fuzzy(st) if isinstance(st, FuzzyEval) else self._stmt(st)
+        for o in ir.outputs:
+            lines = [ln for st in o.stmts for ln in self._stmt(st)]
+            v = self.get(o.value)
+            self.members["out"][o.name] = v
+            self.out_code[o.name] = (lines, v.code, q_name(v.frac))
+        for st in ir.updates:
+            self.lines[id(st)] = self._stmt(st)
+
+    # -- values ---------------------------------------------------------------------------------
+    def get(self, v: Val) -> QVal:
+        if v.value is not None:
+            return self.literal(v.value)
+        return self.vals[(v.kind, v.name)]
+
+    @staticmethod
+    def literal(v: float, frac: int | None = None) -> QVal:
+        f = max_frac(v) if frac is None else frac
+        if f < 0:
+            raise DescriptionError("literal", v, "does not fit a 32-bit fixed-point format")
+        raw = q_raw(v, f)
+        real = raw / 2.0**f
+        code = f"{raw}" if raw >= 0 else f"({raw})"
+        return QVal(f"{code} /* {v!r} */", f, real, real, literal=v)
+
+    @staticmethod
+    def cvt(x: QVal, frac: int) -> str:
+        """C of x in another format (saturating, rounded)."""
+        return x.code if x.frac == frac else f"{qfn('cvt')}({x.code}, {x.frac - frac})"
+
+    @staticmethod
+    def _node(code: str, frac: int, lo: float, hi: float) -> QVal:
+        clo, chi = _clamp_iv(lo, hi, frac)
+        return QVal(code, frac, clo, chi)
+
+    def _define(self, v: Val, q: QVal) -> QVal:
+        """Name value ``v`` (later statements read its C name) with the format of ``q``."""
+        ref = QVal(c_name(v), q.frac, q.lo, q.hi)
+        self.vals[(v.kind, v.name)] = ref
+        if v.kind == "sig":
+            self.signal_formats[v.name] = ref.fmt
+        return ref
+
+    def _emit(self, v: Val, q: QVal, note: str = "") -> list[Line]:
+        """The declaration of ``v`` computed as ``q``; a folded literal temporary needs none."""
+        if v.kind == "tmp" and q.literal is not None:
+            self.vals[(v.kind, v.name)] = q
+            return []
+        ref = self._define(v, q)
+        fmt = f"{q_name(q.frac)} in [{q.lo:.9g}, {q.hi:.9g}]"
+        return [Line(f"const smfc_q {ref.code} = {q.code};", f"{note}; {fmt}" if note else fmt)]
+
+    # -- operations -----------------------------------------------------------------------------
+    def _stmt(self, st: Let | Alias) -> list[Line]:
+        q = self.op(st) if isinstance(st, Let) else self.get(st.source)
+        return self._emit(st.result, q, st.comment)
+
+    def op(self, st: Let) -> QVal:
+        """Format and C of one operation (the catalogue's interval rule on the operands'
+        representable intervals)."""
+        k = st.op
+        if k == "mul":
+            return self._mul(st.args[0], st.args[1])
+        args = [self.get(a) for a in st.args]
+        rule = catalog.OPS[k].interval
+        if k in ("add", "sub", "min", "max"):
+            a, b = args
+            lo, hi = rule((a.lo, a.hi), (b.lo, b.hi))
+            fr = frac_for(lo, hi)
+            m = max(a.frac, b.frac)
+            return self._node(f"{qfn(k)}({a.code}, {m - a.frac}, {b.code}, {m - b.frac}, "
+                              f"{m - fr})", fr, lo, hi)
+        if k == "div":
+            a, b = args
+            lo, hi = rule((a.lo, a.hi), (b.lo, b.hi))
+            fr = frac_for(lo, hi)
+            return self._node(f"{qfn('div')}({a.code}, {b.code}, {fr + b.frac - a.frac})", fr, lo, hi)
+        if k == "clip":
+            return self.clip(args[0], args[1], args[2])
+        a = args[0]
+        lo, hi = rule((a.lo, a.hi))
+        if k == "neg":
+            if a.literal is not None:
+                return self.literal(-a.literal, a.frac)
+            return QVal(f"{qfn('neg')}({a.code})", a.frac, lo, hi)
+        if k == "abs":
+            return QVal(f"{qfn('abs')}({a.code})", a.frac, lo, hi)
+        if k == "sign":
+            return QVal(f"{qfn('sign')}({a.code}, SMFC_Q30_ONE)", UNIT_FRAC, lo, hi)
+        if k == "sat":
+            return QVal(f"{qfn('sat1')}({a.code}, {1 << a.frac}, {a.frac - UNIT_FRAC})", UNIT_FRAC,
+                        lo, hi)
+        if k in ("sin", "cos", "tanh"):
+            return QVal(f"{qfn(k)}({a.code}, {a.frac}u)", UNIT_FRAC, lo, hi)
+        if k in ("exp", "sqrt"):
+            fr = frac_for(lo, hi)
+            return self._node(f"{qfn(k)}({a.code}, {a.frac}u, {fr}u)", fr, lo, hi)
+        raise DescriptionError("expression.op", k, "not supported by the fixed-point backend")
+
+    def clip(self, x: QVal, lo: QVal, hi: QVal, frac: int | None = None) -> QVal:
+        rlo, rhi = catalog.OPS["clip"].interval((x.lo, x.hi), (lo.lo, lo.hi), (hi.lo, hi.hi))
+        fr = frac_for(rlo, rhi) if frac is None else frac
+        m = max(x.frac, lo.frac, hi.frac)
+        return self._node(f"{qfn('clip')}({x.code}, {m - x.frac}, {lo.code}, {m - lo.frac}, "
+                          f"{hi.code}, {m - hi.frac}, {m - fr})", fr, rlo, rhi)
+
+    def _mul(self, va: Val, vb: Val) -> QVal:
+        # a literal factor is given its format last, as fine as the shift range allows
+        rule = catalog.OPS["mul"].interval
+        if va.is_literal and vb.is_literal:
+            return self.literal(float(va.value) * float(vb.value))  # type: ignore[arg-type]
+        if va.is_literal or vb.is_literal:
+            other = self.get(vb if va.is_literal else va)
+            v = float((va if va.is_literal else vb).value)  # type: ignore[arg-type]
+            lo, hi = rule((v, v), (other.lo, other.hi))
+            fr = frac_for(lo, hi)
+            fl = max_frac(v, cap=min(62 - other.frac + fr, 60))
+            c = self.literal(v, fl)
+            a, b = (c, other) if va.is_literal else (other, c)
+        else:
+            a, b = self.get(va), self.get(vb)
+            lo, hi = rule((a.lo, a.hi), (b.lo, b.hi))
+            fr = frac_for(lo, hi)
+        sh = a.frac + b.frac - fr
+        if not -31 <= sh <= 62:
+            raise DescriptionError("expression.mul", sh, "shift out of range (internal)")
+        return self._node(f"{qfn('mul')}({a.code}, {b.code}, {sh})", fr, lo, hi)
+
+    # -- fuzzy evaluations ------------------------------------------------------------------------
+    def _fuzzy(self, st: FuzzyEval) -> list[Line]:
+        sq = self.systems[st.system.name]
+        lines: list[Line] = []
+        codes: list[str] = []
+        for j, (a, inp) in enumerate(zip(st.args, sq["inputs"])):
+            av = self.get(a)
+            if av.frac == inp["frac"]:
+                codes.append(av.code)
+                continue
+            t = Val("tmp", f"t_{st.result.name}_in{j}", a.interval)
+            q = QVal(self.cvt(av, inp["frac"]), inp["frac"], *_clamp_iv(av.lo, av.hi, inp["frac"]))
+            lines += self._emit(t, q, f"argument {j} in the input format of {st.system.name}")
+            codes.append(c_name(t))
+        self._args[id(st)] = codes
+        out = QVal("", sq["frac"], sq["lo"], sq["hi"])
+        self._define(st.result, out)
+        for e in st.extras:
+            if e.kind in ("y_l", "y_r"):
+                self._define(e.result, out)
+            else:
+                self._define(e.result, QVal("", UNIT_FRAC, 0.0, 1.0))
+        return lines
+
+    # -- Printer ---------------------------------------------------------------------------------
+    def let(self, st: Let) -> list[Line]:
+        return self.lines[id(st)]
+
+    def alias(self, st: Alias) -> list[Line]:
+        return self.lines[id(st)]
+
+    def fuzzy_args(self, st: FuzzyEval) -> tuple[list[Line], list[str]]:
+        return self.lines[id(st)], self._args[id(st)]
+
+    def extra_note(self, st: FuzzyEval, kind: str) -> str:
+        sq = self.systems[st.system.name]
+        return q_name(sq["frac"] if kind in ("y_l", "y_r") else UNIT_FRAC)
+
+    def output(self, o: OutputIR) -> tuple[list[Line], str, str]:
+        return self.out_code[o.name]
+
+    def commit(self, c: Commit) -> Line:
+        sv = self.vals[("state", c.state.name)]
+        n = self.vals[("next", c.next.name)]
+        lim = limit(sv.frac)
+        lo_v = self.literal(max(c.lo, -lim), sv.frac) if c.lo > -lim else \
+            QVal("(-SMFC_Q_MAX)", sv.frac, -lim, -lim)
+        hi_v = self.literal(min(c.hi, lim), sv.frac) if c.hi < lim else \
+            QVal("SMFC_Q_MAX", sv.frac, lim, lim)
+        code = self.clip(n, lo_v, hi_v, sv.frac).code
+        return Line(f"{c_name(c.state)} = {code};",
+                    f"clipped to [{c.lo!r}, {c.hi!r}] in {q_name(sv.frac)}")
+
+    def nonfinite(self, outputs: list[str]) -> str:
+        return " || ".join(f"{qfn('saturated')}(out->{o})" for o in outputs)
+
+    def member(self, q: Quantity, kind: str) -> dict[str, Any]:
+        v = self.members[kind][q.name]
+        notes = " ".join(n for n in (q.description, f"[{q.unit}]" if q.unit else "") if n)
+        return {"name": q.name, "comment": comment(f"{q_name(v.frac)}{', ' + notes if notes else ''}"),
+                "init": str(q_raw(q.value, v.frac)), "init_note": repr(q.value), "frac": v.frac,
+                "q": q_name(v.frac), "range": f"[{v.lo:.9g}, {v.hi:.9g}]"}
+
+    def output_member(self, name: str) -> dict[str, Any]:
+        o = next(o for o in self.ir.plan.outputs if o.name == name)
+        v = self.members["out"][name]
+        notes = " ".join(n for n in (o.description, f"[{o.unit}]" if o.unit else "") if n)
+        return {"name": name, "comment": comment(f"{q_name(v.frac)}{', ' + notes if notes else ''}"),
+                "frac": v.frac, "q": q_name(v.frac), "range": f"[{v.lo:.9g}, {v.hi:.9g}]"}
+
+    def system(self, fs: FuzzySystem) -> dict[str, Any]:
+        sq = self.systems[fs.name]
+        out = q_name(sq["frac"])
+        inputs = []
+        for inp in sq["inputs"]:
+            mfs = [{"label": m["label"], "written": m["written"],
+                    "init": f"{{ {m['kind']}, {{ {', '.join(str(p) for p in m['p'])} }}, "
+                            f"{{ {', '.join(f'{s}u' for s in m['sh'])} }} }}"} for m in inp["mfs"]]
+            inputs.append({"name": inp["name"], "range": inp["range"], "mfs": mfs,
+                           "note": f", {q_name(inp['frac'])}; grades Q2.30"})
+        ctx: dict[str, Any] = {"inputs": inputs, "mf_type": "smfc_mf_q", "input_type": "smfc_t1_input_q",
+                               "no_fire": f"{sq['no_fire']} /* no_fire = {fs.no_fire!r} */",
+                               "note": f", output {out}", "cons_type": "int32_t", "tsk": None}
+        if fs.it2:
+            ctx.update(c_lo=[str(c) for c in sq["c_lo"]], c_hi=[str(c) for c in sq["c_hi"]],
+                       q=f"{sq['q']} /* q = {fs.q!r} */")
+        else:
+            ctx["cons"] = [str(c) for c in sq["cons"]]
+            if sq["order"]:
+                guard = sq["frac"] + TSK_GUARD
+                ctx["tsk"] = {"rows": [", ".join(str(v) for v in r) for r in sq["rows"]],
+                              "row_type": "int32_t",
+                              "note": f"c0 ({out}), a_j with {', '.join(map(str, sq['tsk_frac']))} "
+                                      "fraction bits",
+                              "extra": [f"{', '.join(f'{s}u' for s in sq['tsk_sh'])}",
+                                        str(sq["tsk_lim"])],
+                              "shift_note": f"(a_j x_j) >> sh_j lands in {q_name(guard)} "
+                                            f"(SMFC_TSK_GUARD_Q = {TSK_GUARD}); rule outputs "
+                                            f"clamped to +-{sq['tsk_lim']}"}
+        return ctx
+
+    def report(self) -> dict[str, Any]:
+        plan = self.ir.plan
+
+        def row(kind: str, name: str) -> dict[str, Any]:
+            v = self.members[kind][name]
+            return {"frac": v.frac, "q": q_name(v.frac), "range": f"[{v.lo:.9g}, {v.hi:.9g}]"}
+
+        systems = {}
+        for fs in plan.fuzzy_systems:
+            sq = self.systems[fs.name]
+            entry: dict[str, Any] = {
+                "inputs": {i["name"]: {"frac": i["frac"], "q": q_name(i["frac"])} for i in sq["inputs"]},
+                "output": {"frac": sq["frac"], "q": q_name(sq["frac"])},
+                "type": "it2" if fs.it2 else "t1_wavg"}
+            if fs.it2:
+                entry["reducer"] = fs.reducer
+            if sq.get("order"):
+                entry["tsk_frac"] = sq["tsk_frac"]
+            systems[fs.name] = entry
+        return {
+            "numeric": self.backend.name, "plan": plan.digest,
+            "rules": "value = raw / 2^frac, int32 raw, symmetric saturation at +-(2^31-1), "
+                     "round half up (division: half away from zero); frac_for(range) = "
+                     "clamp(30 - ceil(log2 max|range|), 16, 30)",
+            "inputs": {q.name: row("in", q.name) for q in plan.inputs},
+            "parameters": {q.name: row("param", q.name) for q in plan.parameters},
+            "states": {q.name: row("state", q.name) for q in plan.states},
+            "signals": self.signal_formats,
+            "outputs": {o.name: row("out", o.name) for o in plan.outputs},
+            "fuzzy_systems": systems,
+            "warnings": self.warnings,
+        }
+
+
+class FixedBackend(Backend):
+    """Q formats per value from the declared ranges; int32 raw values (``smfc_q``)."""
+
+    fixed = True
+
+    def __init__(self, name: str = "q16.16") -> None:
+        self.name = name
+        self.ctype = "smfc_q"
+        self.value_type = "int32_t"
+        self.sfx = "_q"
+        self.config_macro = "SMFC_NUMERIC_FIXED"
+        self.value_note = "fixed point: smfc_q = int32_t raw Q values, formats in the header"
+        self.host_note = ("Converts with smfc_fix_host.h: raw = floor(x 2^F + 1/2) saturated, "
+                          "value = raw / 2^F. Not for the target.")
+
+    def printer(self, ir: StepIR) -> FixedPrinter:
+        return FixedPrinter(self, ir)
+
+    def literal(self, v: float) -> str:
+        return "0" if v == 0.0 else FixedPrinter.literal(v).code
+
+    def step_headers(self, plan: Plan, extended: bool) -> tuple[str, ...]:
+        if not plan.fuzzy_systems:
+            return ()
+        return ("smfc_fzx_q.h",) if extended else ("smfc_fuzzy_q.h",)
+
+    def runtime_files(self, plan: Plan, extended: bool) -> tuple[str, ...]:
+        names = COMMON_RUNTIME + ("smfc_fix.h", "smfc_fix.c", "smfc_fix_host.h")
+        if plan.fuzzy_systems:
+            names += ("smfc_fuzzy_q.h", "smfc_fuzzy_q.c")
+        if extended:
+            names += ("smfc_tr_q.h", "smfc_tr_q.c", "smfc_fzx_q.h", "smfc_fzx_q.c")
+        return names
+
+
+def formats(plan: Plan) -> dict[str, Any]:
+    """The per-value formats of ``plan`` (what ``numeric.json`` holds)."""
+    return FixedBackend().printer(lower_ir(plan)).report()

@@ -1,0 +1,454 @@
+"""The catalogue: every membership-function kind, t-norm, type reducer and expression operator,
+written once.
+
+Each entry carries what every layer needs: its arity or coefficients, the float64 reference
+evaluation (operation for operation what the C runtime does), the C enumerator or runtime
+function it maps to and, for operators, the interval rule that the step IR and the fixed-point
+formats use. ``c_runtime/smfc_enums.h`` is generated from :data:`MF_KINDS`, :data:`TNORMS` and
+:data:`REDUCERS` (:func:`enums_header`). Adding an operator or an MF kind is one entry here plus
+its runtime function (and, for fixed point, its coefficient lowering in
+:mod:`smfc_fmi.backends.fixed`).
+
+This module is a leaf: it imports nothing of smfc_fmi but the errors.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+from .errors import DescriptionError
+
+Interval = tuple[float, float]
+Coeffs = tuple[float, ...]
+
+# -- names ----------------------------------------------------------------------------------
+_IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+#: C keywords and object-like macros of <math.h>/<stdint.h> a generated member must not shadow
+C_RESERVED = frozenset(
+    "auto break case char const continue default do double else enum extern float for goto if "
+    "inline int long register restrict return short signed sizeof static struct switch typedef "
+    "union unsigned void volatile while _Bool _Complex _Imaginary "
+    "HUGE_VAL HUGE_VALF HUGE_VALL INFINITY NAN FP_INFINITE FP_NAN FP_NORMAL FP_SUBNORMAL FP_ZERO "
+    "FP_FAST_FMA FP_FAST_FMAF FP_FAST_FMAL FP_ILOGB0 FP_ILOGBNAN MATH_ERRNO MATH_ERREXCEPT "
+    "math_errhandling time".split())  # time: the FMI independent variable
+
+
+def check_identifier(field: str, name: object) -> str:
+    """A name usable as a C identifier in generated code (and as an FMI variable name)."""
+    if not isinstance(name, str) or not _IDENT.match(name):
+        raise DescriptionError(field, name, "must start with a letter and contain only letters, "
+                               "digits and underscores")
+    if name in C_RESERVED or name.lower().startswith("smfc_"):
+        raise DescriptionError(field, name, "clashes with a C keyword, a C library macro or the "
+                               "smfc_ runtime prefix")
+    return name
+
+
+#: discretisations of the state update laws
+DISCRETISATIONS: tuple[str, ...] = ("euler",)
+
+
+# -- expression operators ---------------------------------------------------------------------
+def _sign(x: float) -> float:
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+def _sat(x: float) -> float:
+    return 1.0 if x > 1.0 else (-1.0 if x < -1.0 else x)
+
+
+def _clip(x: float, lo: float, hi: float) -> float:
+    return lo if x < lo else (hi if x > hi else x)
+
+
+def _div(a: float, b: float) -> float:
+    """IEEE division: x/0 is +-inf and 0/0 is NaN, as in C (Python raises instead)."""
+    try:
+        return a / b
+    except ZeroDivisionError:
+        if a != a or a == 0.0:
+            return math.nan
+        return math.copysign(math.inf, a) * math.copysign(1.0, b)
+
+
+def _ieee(fn: Callable[[float], float]) -> Callable[[float], float]:
+    """A math function with C's results where Python raises (overflow -> inf, domain -> NaN)."""
+
+    def wrapped(x: float) -> float:
+        try:
+            return fn(x)
+        except OverflowError:
+            return math.inf
+        except ValueError:
+            return math.nan
+
+    wrapped.__name__ = fn.__name__
+    return wrapped
+
+
+def _min(a: float, b: float) -> float:
+    return a if a < b else b
+
+
+def _max(a: float, b: float) -> float:
+    return a if a > b else b
+
+
+def _pmul(a: float, b: float) -> float:
+    """Product for interval bounds: 0 * inf is 0 (the bound of a zero factor)."""
+    return 0.0 if a == 0.0 or b == 0.0 else a * b
+
+
+def _iv_add(a: Interval, b: Interval) -> Interval:
+    return a[0] + b[0], a[1] + b[1]
+
+
+def _iv_sub(a: Interval, b: Interval) -> Interval:
+    return a[0] - b[1], a[1] - b[0]
+
+
+def _iv_mul(a: Interval, b: Interval) -> Interval:
+    ps = [_pmul(a[0], b[0]), _pmul(a[0], b[1]), _pmul(a[1], b[0]), _pmul(a[1], b[1])]
+    return min(ps), max(ps)
+
+
+def _iv_div(a: Interval, b: Interval) -> Interval:
+    if b[0] <= 0.0 <= b[1]:
+        return -math.inf, math.inf
+    qs = [a[0] / b[0], a[0] / b[1], a[1] / b[0], a[1] / b[1]]
+    return min(qs), max(qs)
+
+
+def _iv_abs(a: Interval) -> Interval:
+    lo = 0.0 if a[0] <= 0.0 <= a[1] else min(abs(a[0]), abs(a[1]))
+    return lo, max(abs(a[0]), abs(a[1]))
+
+
+def _iv_sign(a: Interval) -> Interval:
+    return (-1.0 if a[0] < 0 else (0.0 if a[1] >= 0 else -1.0)), (1.0 if a[1] > 0 else 0.0)
+
+
+def _iv_exp(a: Interval) -> Interval:
+    return (math.exp(a[0]) if a[0] < 700 else math.inf), (math.exp(a[1]) if a[1] < 700 else math.inf)
+
+
+def _iv_clip(x: Interval, lo: Interval, hi: Interval) -> Interval:
+    return min(max(x[0], lo[0]), hi[0]), min(max(x[1], lo[1]), hi[1])
+
+
+@dataclass(frozen=True)
+class Op:
+    """An expression operator.
+
+    ``ref`` is the float64 reference evaluation; ``infix`` the C operator of the four arithmetic
+    operations (``None`` for a call of the runtime function ``smfc_<c>_f``); ``interval`` maps
+    the argument intervals to the result's; ``doc`` cites the book where it has an equation.
+    """
+
+    name: str
+    arity: int
+    ref: Callable[..., float]
+    interval: Callable[..., Interval]
+    infix: str | None = None
+    c: str = ""
+    doc: str = ""
+
+
+OPS: Mapping[str, Op] = {o.name: o for o in (
+    Op("add", 2, lambda a, b: a + b, _iv_add, infix="+"),
+    Op("sub", 2, lambda a, b: a - b, _iv_sub, infix="-"),
+    Op("mul", 2, lambda a, b: a * b, _iv_mul, infix="*"),
+    Op("div", 2, _div, _iv_div, infix="/"),
+    Op("neg", 1, lambda a: -a, lambda a: (-a[1], -a[0]), infix="-"),
+    Op("abs", 1, abs, _iv_abs, c="abs"),
+    Op("sign", 1, _sign, _iv_sign, c="sign", doc="sign(x), sign(0) = 0 (2.17)"),
+    Op("sat", 1, _sat, lambda a: (max(-1.0, min(a[0], 1.0)), max(-1.0, min(a[1], 1.0))),
+       c="sat", doc="sat(x) = clip(x, -1, 1) (2.37)"),
+    Op("sin", 1, _ieee(math.sin), lambda a: (-1.0, 1.0), c="sin"),
+    Op("cos", 1, _ieee(math.cos), lambda a: (-1.0, 1.0), c="cos"),
+    Op("exp", 1, _ieee(math.exp), _iv_exp, c="exp"),
+    Op("tanh", 1, math.tanh, lambda a: (math.tanh(a[0]), math.tanh(a[1])), c="tanh"),
+    Op("sqrt", 1, _ieee(math.sqrt),
+       lambda a: (math.sqrt(max(a[0], 0.0)), math.sqrt(max(a[1], 0.0))), c="sqrt"),
+    Op("min", 2, _min, lambda a, b: (min(a[0], b[0]), min(a[1], b[1])), c="min"),
+    Op("max", 2, _max, lambda a, b: (max(a[0], b[0]), max(a[1], b[1])), c="max"),
+    Op("clip", 3, _clip, _iv_clip, c="clip"),
+)}
+
+
+# -- membership functions -----------------------------------------------------------------------
+def _clip01(y: float) -> float:
+    if y > 1.0:
+        y = 1.0
+    if y < 0.0:
+        y = 0.0
+    return y
+
+
+def _pos(v: float) -> float:
+    return v if v > 0.0 else 0.0
+
+
+def _trap(p: Coeffs, x: float) -> float:
+    u = (x - p[0]) * p[2]
+    v = (p[1] - x) * p[3]
+    return _clip01(u if u < v else v)
+
+
+def _gauss(p: Coeffs, x: float) -> float:
+    d = x - p[0]
+    return math.exp(-(d * d) * p[1])  # argument <= 0: never overflows
+
+
+def _bell(p: Coeffs, x: float) -> float:
+    try:  # C gives pow = inf on overflow, so the grade is 1/(1 + inf) = 0
+        return 1.0 / (1.0 + math.pow(abs((x - p[0]) * p[1]), p[2]))
+    except OverflowError:
+        return 0.0
+
+
+def _sigmoid(p: Coeffs, x: float) -> float:
+    try:
+        return 1.0 / (1.0 + math.exp(-(p[0] * (x - p[1]))))
+    except OverflowError:
+        return 0.0
+
+
+def _it2_gmean(p: Coeffs, x: float) -> Interval:
+    m1, m2, mid, k = p
+    d_lo = x - m2 if x <= mid else x - m1
+    lo = math.exp(-(d_lo * d_lo) * k)
+    if x < m1:
+        d = x - m1
+    elif x > m2:
+        d = x - m2
+    else:
+        return lo, 1.0
+    return lo, math.exp(-(d * d) * k)
+
+
+def _it2_gsigma(p: Coeffs, x: float) -> Interval:
+    d = x - p[0]
+    dd = d * d
+    return math.exp(-dd * p[1]), math.exp(-dd * p[2])
+
+
+def _it2_twidth(p: Coeffs, x: float) -> Interval:
+    a = abs(x - p[0])
+    return _pos(1.0 - a * p[1]), _pos(1.0 - a * p[2])
+
+
+def _it2_tcentre(p: Coeffs, x: float) -> Interval:
+    c1, c2, mid, inv_d = p
+    lo = _pos(1.0 - abs(x - c2 if x <= mid else x - c1) * inv_d)
+    if x < c1:
+        return lo, _pos(1.0 - abs(x - c1) * inv_d)
+    if x > c2:
+        return lo, _pos(1.0 - abs(x - c2) * inv_d)
+    return lo, 1.0
+
+
+def _it2_ellip(p: Coeffs, x: float) -> Interval:
+    r = abs(x - p[0]) * p[1]
+    if not r < 1.0:
+        return 0.0, 0.0
+    return math.pow(1.0 - math.pow(r, p[4]), p[5]), math.pow(1.0 - math.pow(r, p[2]), p[3])
+
+
+@dataclass(frozen=True)
+class MFKind:
+    """An evaluation kind: ``coeffs`` names its coefficients (c_runtime tables hold them in this
+    order), ``grade`` evaluates it (type-1: the grade; IT2: (lower, upper)), ``points`` gives
+    the breakpoints a fixed-point input format must represent."""
+
+    name: str
+    value: int
+    it2: bool
+    coeffs: tuple[str, ...]
+    grade: Callable[[Coeffs, float], float] | Callable[[Coeffs, float], Interval]
+    points: Callable[[Coeffs], list[float]]
+    doc: str
+
+    @property
+    def enum(self) -> str:
+        return f"SMFC_MF_{self.name.upper()}"
+
+
+MF_KINDS: Mapping[str, MFKind] = {k.name: k for k in (
+    MFKind("trap", 0, False, ("a", "d", "ka", "kd"), _trap, lambda c: [c[0], c[1]],
+           "clip01(min((x-a) ka, (d-x) kd)) (3.9)"),
+    MFKind("lshoulder", 1, False, ("b", "k"), lambda p, x: _clip01((p[0] - x) * p[1]),
+           lambda c: [c[0], c[0] - 1.0 / c[1]], "clip01((b-x) k)"),
+    MFKind("rshoulder", 2, False, ("a", "k"), lambda p, x: _clip01((x - p[0]) * p[1]),
+           lambda c: [c[0], c[0] + 1.0 / c[1]], "clip01((x-a) k)"),
+    MFKind("gauss", 3, False, ("m", "k"), _gauss, lambda c: [c[0]], "exp(-(x-m)^2 k) (3.7, 6.203)"),
+    MFKind("bell", 4, False, ("c", "ia", "2b"), _bell, lambda c: [c[0]],
+           "1 / (1 + |(x-c) ia|^(2b)) (3.8)"),
+    MFKind("sigmoid", 5, False, ("a", "m"), _sigmoid, lambda c: [c[1]],
+           "1 / (1 + exp(-a (x-m))) (3.6)"),
+    MFKind("it2_gmean", 8, True, ("m1", "m2", "mid", "k"), _it2_gmean, lambda c: [c[0], c[1]],
+           "Gaussian with uncertain mean (3.15-3.16)"),
+    MFKind("it2_gsigma", 9, True, ("m", "k_lo", "k_hi"), _it2_gsigma, lambda c: [c[0]],
+           "Gaussian with uncertain spread"),
+    MFKind("it2_twidth", 10, True, ("c", "1/d1", "1/d2"), _it2_twidth,
+           lambda c: [c[0] - 1.0 / c[2], c[0] + 1.0 / c[2]], "triangle, uncertain width (3.17)"),
+    MFKind("it2_tcentre", 11, True, ("c1", "c2", "mid", "1/d"), _it2_tcentre,
+           lambda c: [c[0] - 1.0 / c[3], c[1] + 1.0 / c[3]], "triangle, uncertain centre (3.17)"),
+    MFKind("it2_ellip", 12, True, ("c", "1/d", "a1", "1/a1", "a2", "1/a2"), _it2_ellip,
+           lambda c: [c[0] - 1.0 / c[1], c[0] + 1.0 / c[1]], "elliptic (3.18)"),
+)}
+
+
+def mf_grade(kind: str, p: Sequence[float], x: float) -> float:
+    """Type-1 grade of x (see :data:`MF_KINDS`)."""
+    k = MF_KINDS.get(kind)
+    if k is None or k.it2:
+        raise ValueError(f"unknown type-1 membership function kind {kind!r}")
+    return k.grade(tuple(p), x)  # type: ignore[return-value]
+
+
+def it2_grade(kind: str, p: Sequence[float], x: float) -> Interval:
+    """(lower, upper) grade of x; a type-1 kind gives the degenerate interval (mu, mu)."""
+    k = MF_KINDS[kind]
+    if k.it2:
+        return k.grade(tuple(p), x)  # type: ignore[return-value]
+    mu = mf_grade(kind, p, x)
+    return mu, mu
+
+
+def _gauss_k(sigma: float, scale: str) -> float:
+    s2 = float(sigma) * float(sigma)
+    return 1.0 / (2.0 * s2) if scale == "2sigma2" else 1.0 / s2
+
+
+@dataclass(frozen=True)
+class MFShape:
+    """A membership function as the user writes it (a describe class) and how its arguments
+    become the coefficients of its evaluation kind."""
+
+    name: str
+    kind: str
+    params: tuple[str, ...]
+    to_coeffs: Callable[[Mapping[str, float | str]], Coeffs]
+
+    def coeffs(self, args: Mapping[str, float | str]) -> Coeffs:
+        return tuple(float(c) for c in self.to_coeffs(args))
+
+
+def _f(a: Mapping[str, float | str], k: str) -> float:
+    return float(a[k])
+
+
+MF_SHAPES: Mapping[str, MFShape] = {s.name: s for s in (
+    MFShape("Trapezoid", "trap", ("a", "b", "c", "d"),
+            lambda a: (_f(a, "a"), _f(a, "d"), 1.0 / (_f(a, "b") - _f(a, "a")),
+                       1.0 / (_f(a, "d") - _f(a, "c")))),
+    MFShape("Triangle", "trap", ("a", "b", "c"),
+            lambda a: (_f(a, "a"), _f(a, "c"), 1.0 / (_f(a, "b") - _f(a, "a")),
+                       1.0 / (_f(a, "c") - _f(a, "b")))),
+    MFShape("LeftShoulder", "lshoulder", ("a", "b"),
+            lambda a: (_f(a, "b"), 1.0 / (_f(a, "b") - _f(a, "a")))),
+    MFShape("RightShoulder", "rshoulder", ("a", "b"),
+            lambda a: (_f(a, "a"), 1.0 / (_f(a, "b") - _f(a, "a")))),
+    MFShape("Gaussian", "gauss", ("mean", "sigma", "scale"),
+            lambda a: (_f(a, "mean"), _gauss_k(_f(a, "sigma"), str(a["scale"])))),
+    MFShape("Bell", "bell", ("a", "b", "c"),
+            lambda a: (_f(a, "c"), 1.0 / _f(a, "a"), 2.0 * _f(a, "b"))),
+    MFShape("Sigmoid", "sigmoid", ("a", "m"), lambda a: (_f(a, "a"), _f(a, "m"))),
+    MFShape("IT2GaussianMean", "it2_gmean", ("m1", "m2", "sigma", "scale"),
+            lambda a: (_f(a, "m1"), _f(a, "m2"), 0.5 * (_f(a, "m1") + _f(a, "m2")),
+                       _gauss_k(_f(a, "sigma"), str(a["scale"])))),
+    MFShape("IT2GaussianSigma", "it2_gsigma", ("mean", "sigma1", "sigma2", "scale"),
+            lambda a: (_f(a, "mean"), _gauss_k(_f(a, "sigma1"), str(a["scale"])),
+                       _gauss_k(_f(a, "sigma2"), str(a["scale"])))),
+    MFShape("IT2TriangleWidth", "it2_twidth", ("c", "d1", "d2"),
+            lambda a: (_f(a, "c"), 1.0 / _f(a, "d1"), 1.0 / _f(a, "d2"))),
+    MFShape("IT2TriangleCentre", "it2_tcentre", ("c1", "c2", "d"),
+            lambda a: (_f(a, "c1"), _f(a, "c2"), 0.5 * (_f(a, "c1") + _f(a, "c2")),
+                       1.0 / _f(a, "d"))),
+    MFShape("IT2Elliptic", "it2_ellip", ("c", "d", "a1", "a2"),
+            lambda a: (_f(a, "c"), 1.0 / _f(a, "d"), _f(a, "a1"), 1.0 / _f(a, "a1"), _f(a, "a2"),
+                       1.0 / _f(a, "a2"))),
+)}
+
+
+# -- t-norms and type reducers ------------------------------------------------------------------
+@dataclass(frozen=True)
+class Enumerated:
+    """A t-norm or a type reducer: its C enumerator and what it computes."""
+
+    name: str
+    value: int
+    prefix: str
+    doc: str
+
+    @property
+    def enum(self) -> str:
+        return f"{self.prefix}{self.name.upper()}"
+
+
+TNORMS: Mapping[str, Enumerated] = {t.name: t for t in (
+    Enumerated("prod", 0, "SMFC_TNORM_", "product of the antecedent grades"),
+    Enumerated("min", 1, "SMFC_TNORM_", "minimum of the antecedent grades"),
+)}
+
+REDUCERS: Mapping[str, Enumerated] = {r.name: r for r in (
+    Enumerated("km", 0, "SMFC_TR_", "Karnik-Mendel (3.26-3.35)"),
+    Enumerated("ekm", 1, "SMFC_TR_", "enhanced Karnik-Mendel (3.36-3.42)"),
+    Enumerated("iasc", 2, "SMFC_TR_", "iterative algorithm with stop condition"),
+    Enumerated("eiasc", 3, "SMFC_TR_", "enhanced IASC (3.3.3.11)"),
+    Enumerated("sortfree", 4, "SMFC_TR_", "sorting-free centre of sets (3.51-3.60)"),
+    Enumerated("nt", 5, "SMFC_TR_", "Nie-Tan closed form (3.77)"),
+    Enumerated("bmm", 6, "SMFC_TR_", "Begian-Melek-Mendel closed form with weight q (3.61)"),
+    Enumerated("first_order", 7, "SMFC_TR_", "first-order approximation of KM (3.83, 3.89)"),
+    Enumerated("wm", 8, "SMFC_TR_", "Wu-Mendel uncertainty bounds, midpoints"),
+)}
+
+
+# -- outputs of a fuzzy evaluation ----------------------------------------------------------------
+_FUZZY_OUT = re.compile(r"^(y_l|y_r|h|h_lo|h_hi)(\d*)$")
+
+
+def check_fuzzy_output(field: str, what: str, it2: bool, n_rules: int) -> tuple[str, int | None]:
+    """(kind, rule index) of an extra output of a fuzzy step: y_l, y_r (IT2), h<i> (type-1
+    normalised firing), h_lo<i>, h_hi<i> (IT2 normalised lower/upper firings, 6.204)."""
+    m = _FUZZY_OUT.match(what)
+    if m is None:
+        raise DescriptionError(field, what, "unknown output of a fuzzy system")
+    kind, idx = m.group(1), m.group(2)
+    if kind.startswith("h") and not (idx and int(idx) < n_rules):
+        raise DescriptionError(field, what, f"rule index out of range [0, {n_rules - 1}]")
+    if kind in ("y_l", "y_r") and idx:
+        raise DescriptionError(field, what, "unknown output of a fuzzy system")
+    if (kind in ("y_l", "y_r", "h_lo", "h_hi")) != it2:
+        raise DescriptionError(field, what, "not an output of this kind of fuzzy system")
+    return kind, (int(idx) if idx else None)
+
+
+# -- the generated enums header --------------------------------------------------------------------
+def enums_header() -> str:
+    """Text of ``c_runtime/smfc_enums.h`` (the shipped file is checked against it)."""
+    def block(ctype: str, what: str, items: Sequence[tuple[str, int, str]]) -> list[str]:
+        width = max(len(e) for e, _, _ in items)
+        out = [f"/* {what} */", "typedef enum {"]
+        for i, (e, v, doc) in enumerate(items):
+            comma = "," if i + 1 < len(items) else ""
+            out.append(f"    {(e + ' = ' + str(v) + comma).ljust(width + 6)} /* {doc} */")
+        return out + [f"}} {ctype};", ""]
+
+    lines = ["/*", " * smfc_enums.h -- the enumerations shared by the float and the fixed-point "
+             "runtime.", " *", " * Generated from smfc_fmi/catalog.py (enums_header); do not edit: "
+             "tests/test_catalog.py", " * checks that this file is what the catalogue gives.",
+             " */", "#ifndef SMFC_ENUMS_H", "#define SMFC_ENUMS_H", "",
+             "#ifdef __cplusplus", 'extern "C" {', "#endif", ""]
+    lines += block("smfc_mf_kind", "membership function kinds (coefficients: smfc_fmi/catalog.py)",
+                   [(k.enum, k.value, k.doc) for k in MF_KINDS.values()])
+    lines += block("smfc_tnorm", "t-norms of the rule firings",
+                   [(t.enum, t.value, t.doc) for t in TNORMS.values()])
+    lines += block("smfc_tr_method", "centre-of-sets type reducers (smfc_tr.h)",
+                   [(r.enum, r.value, r.doc) for r in REDUCERS.values()])
+    lines += ["#ifdef __cplusplus", "}", "#endif", "", "#endif /* SMFC_ENUMS_H */", ""]
+    return "\n".join(lines)

@@ -1,0 +1,120 @@
+"""Lowering of a validated description to the :class:`~smfc_fmi.plan.Plan`.
+
+Value references are numbered in interface order (inputs, outputs, parameters, states) from 1.
+A fuzzy system evaluated on the same arguments is one step, placed where it is first used: its
+crisp output goes to ``target`` and the other outputs asked for (y_l, y_r, h<i>, h_lo<i>,
+h_hi<i>) to the signals named in ``extra``; unnamed uses get hidden signals
+``<owner>_fz<k>[_<what>]``.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator, Sequence
+from typing import Protocol
+
+from .. import plan as P
+from ..errors import DescriptionError
+from .expr import Expr, FuzzyCall, Op, Ref
+
+
+class _Quantity(Protocol):
+    name: str
+    value: float
+    lo: float
+    hi: float
+    unit: str
+    description: str
+    tunable: bool
+
+
+class _System(Protocol):
+    name: str
+
+    def lower(self) -> P.FuzzySystem: ...
+
+
+class Description(Protocol):
+    """What lowering reads of a :class:`~smfc_fmi.describe.controller.Controller`."""
+
+    name: str
+    sample_time: float
+    description: str
+    inputs: list[_Quantity]
+    parameters: list[_Quantity]
+    states: list[_Quantity]
+    signals: list[tuple[str, Expr, str]]
+    updates: dict[str, tuple[Expr, str]]
+    outputs: list[tuple[str, Expr, str, str]]
+
+    @property
+    def fuzzy_systems(self) -> dict[str, _System]: ...
+
+
+def _steps(c: Description) -> tuple[P.Step, ...]:
+    steps: list[P.ExprStep | dict] = []
+    groups: dict[tuple[str, str], dict] = {}
+
+    def fuzzy(e: FuzzyCall, owner: str, name: str | None, desc: str = "") -> str:
+        args = tuple(walk(a, owner).tree() for a in e.args)
+        key = (e.system.name, json.dumps(args))  # type: ignore[attr-defined]
+        step = groups.get(key)
+        if step is None:
+            target = name if name is not None and e.what == "y" else f"{owner}_fz{len(groups) + 1}"
+            step = {"target": target, "system": e.system.name,  # type: ignore[attr-defined]
+                    "args": args, "extra": {}, "description": desc, "hidden": target != name}
+            groups[key] = step
+            steps.append(step)
+        have = step["target"] if e.what == "y" else step["extra"].get(e.what)
+        if have is None:
+            have = name if name is not None else f"{step['target']}_{e.what}"
+            step["extra"][e.what] = have
+        return have
+
+    def walk(e: Expr, owner: str) -> Expr:
+        if isinstance(e, FuzzyCall):
+            return Ref("sig", fuzzy(e, owner, None))
+        if isinstance(e, Op):
+            return Op(e.op, tuple(walk(a, owner) for a in e.args))
+        return e
+
+    for name, expr, desc in c.signals:
+        if isinstance(expr, FuzzyCall):
+            sig = fuzzy(expr, name, name, desc)
+            if sig != name:  # the value was computed earlier under another name
+                steps.append(P.ExprStep(name, ("sig", sig), desc))
+        else:
+            steps.append(P.ExprStep(name, walk(expr, name).tree(), desc))
+    return tuple(s if isinstance(s, P.ExprStep) else
+                 P.FuzzyStep(s["target"], s["system"], s["args"], tuple(sorted(s["extra"].items())),
+                             s["description"], s["hidden"]) for s in steps)
+
+
+def _quantities(qs: Sequence[_Quantity], vr: Iterator[int], tunable: bool = False) -> tuple[P.Quantity, ...]:
+    return tuple(P.Quantity(q.name, next(vr), float(q.value), float(q.lo), float(q.hi), q.unit,
+                            q.description, bool(q.tunable) if tunable else True) for q in qs)
+
+
+def lower(c: Description) -> P.Plan:
+    """Check the description as a whole and lower it to a validated :class:`~smfc_fmi.plan.Plan`."""
+    if not c.outputs:
+        raise DescriptionError(f"controller[{c.name}].outputs", [], "declares no output")
+    if not c.inputs:
+        raise DescriptionError(f"controller[{c.name}].inputs", [], "declares no input")
+    for o in c.outputs:
+        if isinstance(o[1], FuzzyCall):
+            raise DescriptionError(f"output[{o[0]}]", "fuzzy call",
+                                   "declare the fuzzy call as a signal and output the signal")
+    vr = iter(range(1, 1 << 30))
+    inputs = _quantities(c.inputs, vr)
+    outputs = tuple(P.Output(n, next(vr), e.tree(), u, d) for n, e, u, d in c.outputs)
+    plan = P.Plan(
+        name=c.name, description=c.description, sample_time=float(c.sample_time),
+        inputs=inputs, outputs=outputs,
+        parameters=_quantities(c.parameters, vr, tunable=True),
+        states=_quantities(c.states, vr),
+        fuzzy_systems=tuple(fs.lower() for fs in c.fuzzy_systems.values()),
+        steps=_steps(c),
+        updates=tuple(P.Update(s, c.updates[s][0].tree(), "euler", c.updates[s][1])
+                      for s in (q.name for q in c.states) if s in c.updates))
+    return plan.validate()
