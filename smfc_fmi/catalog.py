@@ -136,7 +136,10 @@ def _iv_exp(a: Interval) -> Interval:
 
 
 def _iv_clip(x: Interval, lo: Interval, hi: Interval) -> Interval:
-    return min(max(x[0], lo[0]), hi[0]), min(max(x[1], lo[1]), hi[1])
+    """clip(x, lo, hi) = lo if x < lo, else hi if x > hi, else x (the C and reference order)."""
+    if lo[1] <= hi[0]:  # the bounds never cross
+        return min(max(x[0], lo[0]), hi[0]), min(max(x[1], lo[1]), hi[1])
+    return min(lo[0], hi[0]), max(lo[1], hi[1])
 
 
 @dataclass(frozen=True)
@@ -408,6 +411,21 @@ REDUCERS: Mapping[str, Enumerated] = {r.name: r for r in (
 )}
 
 
+#: return codes of the type reducers (c_runtime/smfc_tr.h, smfc_tr_q.h)
+TR_RESULTS: tuple[tuple[str, int, str], ...] = (
+    ("OK", 0, "normal result"),
+    ("NO_FIRE", 1, "every upper firing is 0: the no_fire values"),
+    ("INVALID", -1, "invalid inputs or method: the no_fire values"),
+)
+#: status flags returned by every generated step (bit values)
+FLAGS: tuple[tuple[str, int, str], ...] = (
+    ("NO_FIRE", 1, "a fuzzy system had no firing rule and gave its no_fire value"),
+    ("NONFINITE", 2, "an output was NaN or infinite (fixed point: saturated)"),
+)
+FLAG_NO_FIRE = FLAGS[0][1]
+FLAG_NONFINITE = FLAGS[1][1]
+
+
 # -- outputs of a fuzzy evaluation ----------------------------------------------------------------
 _FUZZY_OUT = re.compile(r"^(y_l|y_r|h|h_lo|h_hi)(\d*)$")
 
@@ -430,25 +448,40 @@ def check_fuzzy_output(field: str, what: str, it2: bool, n_rules: int) -> tuple[
 
 # -- the generated enums header --------------------------------------------------------------------
 def enums_header() -> str:
-    """Text of ``c_runtime/smfc_enums.h`` (the shipped file is checked against it)."""
+    """Text of ``c_runtime/smfc_enums.h`` (tests/test_catalog.py checks the shipped file)."""
     def block(ctype: str, what: str, items: Sequence[tuple[str, int, str]]) -> list[str]:
-        width = max(len(e) for e, _, _ in items)
+        width = max(len(f"{e} = {v},") for e, v, _ in items)
         out = [f"/* {what} */", "typedef enum {"]
         for i, (e, v, doc) in enumerate(items):
-            comma = "," if i + 1 < len(items) else ""
-            out.append(f"    {(e + ' = ' + str(v) + comma).ljust(width + 6)} /* {doc} */")
+            text = f"{e} = {v}" + ("," if i + 1 < len(items) else "")
+            out.append(f"    {text.ljust(width)} /* {doc} */")
         return out + [f"}} {ctype};", ""]
 
-    lines = ["/*", " * smfc_enums.h -- the enumerations shared by the float and the fixed-point "
-             "runtime.", " *", " * Generated from smfc_fmi/catalog.py (enums_header); do not edit: "
-             "tests/test_catalog.py", " * checks that this file is what the catalogue gives.",
-             " */", "#ifndef SMFC_ENUMS_H", "#define SMFC_ENUMS_H", "",
-             "#ifdef __cplusplus", 'extern "C" {', "#endif", ""]
-    lines += block("smfc_mf_kind", "membership function kinds (coefficients: smfc_fmi/catalog.py)",
+    def defines(prefix: str, what: str, items: Sequence[tuple[str, int, str]], fmt: str) -> list[str]:
+        texts = [f"#define {prefix}{n} {fmt.format(v) if v >= 0 else f'({v})'}" for n, v, _ in items]
+        width = max(len(t) for t in texts)
+        return [f"/* {what} */"] + [f"{t.ljust(width)} /* {d} */"
+                                    for t, (_, _, d) in zip(texts, items)] + [""]
+
+    lines = [
+        "/*",
+        " * smfc_enums.h -- the enumerations shared by the float (_f) and the fixed-point (_q) runtime:",
+        " * membership function kinds, t-norms, type-reduction methods, the reducer return codes and the",
+        " * step flags.",
+        " *",
+        " * Generated from smfc_fmi/catalog.py (enums_header); do not edit. The code generator prints",
+        " * the enumerator NAMES, never their values.",
+        " */",
+        "#ifndef SMFC_ENUMS_H", "#define SMFC_ENUMS_H", "",
+        "#ifdef __cplusplus", 'extern "C" {', "#endif", ""]
+    lines += block("smfc_mf_kind", "membership function kinds (coefficients: smfc_fmi/catalog.py MF_KINDS)",
                    [(k.enum, k.value, k.doc) for k in MF_KINDS.values()])
-    lines += block("smfc_tnorm", "t-norms of the rule firings",
+    lines += block("smfc_tnorm", "t-norms of a rule's antecedent grades",
                    [(t.enum, t.value, t.doc) for t in TNORMS.values()])
-    lines += block("smfc_tr_method", "centre-of-sets type reducers (smfc_tr.h)",
+    lines += block("smfc_tr_method", "interval type-2 type-reduction methods (smfc_tr.h, smfc_tr_q.h)",
                    [(r.enum, r.value, r.doc) for r in REDUCERS.values()])
+    lines += defines("SMFC_TR_", "return codes of the type reducers", TR_RESULTS,
+                     "{}")
+    lines += defines("SMFC_FLAG_", "status flags returned by every <name>_step", FLAGS, "{}u")
     lines += ["#ifdef __cplusplus", "}", "#endif", "", "#endif /* SMFC_ENUMS_H */", ""]
     return "\n".join(lines)

@@ -28,9 +28,9 @@ from . import catalog
 from .errors import DescriptionError
 
 SCHEMA = 2
-#: status flags returned by every step implementation
-FLAG_NO_FIRE = 1  # a fuzzy system had no firing rule and returned its no_fire value
-FLAG_NONFINITE = 2  # an output was NaN or infinite
+#: status flags returned by every step implementation (the catalogue defines them)
+FLAG_NO_FIRE = catalog.FLAG_NO_FIRE  # a fuzzy system had no firing rule: its no_fire value
+FLAG_NONFINITE = catalog.FLAG_NONFINITE  # an output was NaN or infinite
 
 #: an expression tree (see the module docstring)
 Tree = tuple[Any, ...]

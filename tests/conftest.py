@@ -46,3 +46,16 @@ def require_tool(name: str) -> str:
             pytest.fail(msg)
         pytest.skip(msg)
     return path
+
+
+EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
+
+
+def example_plans() -> dict:
+    """``"<example>/<run>"`` -> plan of every run of every example."""
+    plans = {}
+    for path in EXAMPLES:
+        mod = load_example(path)
+        for run in mod.EXPERIMENT.runs:
+            plans[f"{path.stem}/{run.name}"] = run.controller.lower()
+    return plans

@@ -1,0 +1,41 @@
+"""The catalogue: the generated enums header is the shipped one, every kind is complete."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from smfc_fmi import catalog
+from smfc_fmi.backends.fixed import _lower_mf
+from smfc_fmi.paths import runtime_dir
+
+
+def test_shipped_enums_header_is_the_generated_one():
+    assert (runtime_dir() / "smfc_enums.h").read_text() == catalog.enums_header()
+
+
+def test_enum_values_are_unique_per_concept():
+    for table in (catalog.MF_KINDS, catalog.TNORMS, catalog.REDUCERS):
+        values = [e.value for e in table.values()]
+        assert len(set(values)) == len(values)
+
+
+@pytest.mark.parametrize("shape", sorted(catalog.MF_SHAPES))
+def test_every_shape_lowers_to_a_complete_kind(shape):
+    s = catalog.MF_SHAPES[shape]
+    kind = catalog.MF_KINDS[s.kind]
+    args = {p: (2.0 if p in ("a1",) else 0.5 if p == "a2" else "sigma2" if p == "scale"
+                else float(i + 1)) for i, p in enumerate(s.params)}
+    coeffs = s.coeffs(args)
+    assert len(coeffs) == len(kind.coeffs)
+    # the fixed-point backend knows how to lower it (raises for an unknown kind)
+    _lower_mf(s.kind, list(coeffs), 24, f"test[{shape}]")
+    grade = catalog.it2_grade(s.kind, coeffs, args[s.params[0]] if s.params[0] != "scale" else 0.0)
+    assert all(0.0 <= g <= 1.0 and math.isfinite(g) for g in grade)
+    assert grade[0] <= grade[1]
+
+
+def test_triangle_coefficients_are_the_reciprocal_slopes():
+    assert catalog.MF_SHAPES["Triangle"].coeffs({"a": -1.0, "b": 0.0, "c": 4.0}) == (-1.0, 4.0, 1.0, 0.25)
+    assert catalog.mf_grade("trap", (-1.0, 4.0, 1.0, 0.25), 2.0) == 0.5
