@@ -15,8 +15,9 @@ import pytest
 
 from smfc_fmi.build.cc import FP_FLAGS, STRICT_FLAGS, compile_objects
 from smfc_fmi.codegen import NUMERICS, render_cdef, render_controller, write_controller
+from smfc_fmi.codegen.render import BUILD_LINE
 from smfc_fmi.codegen import render as render_mod
-from smfc_fmi.codegen.cexpr import c_expr, c_literal
+from smfc_fmi.backends import get
 from smfc_fmi.describe import Controller, FuzzySystem, Rule, Triangle, Variable
 from smfc_fmi.errors import DescriptionError
 from smfc_fmi.paths import runtime_dir
@@ -54,23 +55,29 @@ def test_render_is_deterministic_and_complete(kind: str, numeric: str) -> None:
     a, b = render_controller(plan, numeric), render_controller(plan, numeric)
     assert a == b
     name = plan.name
-    assert sorted(a) == sorted(["smfc_config.h", f"{name}.h", f"{name}.c", f"main_{name}.c"])
+    fixed = numeric == "q16.16"
+    files = ["smfc_config.h", f"{name}.h", f"{name}.c", f"{name}_host.h", f"{name}_host.c",
+             f"main_{name}.c"] + (["numeric.json"] if fixed else [])
+    assert sorted(a) == sorted(files)
     for text in a.values():
         assert "{{" not in text and "{%" not in text and "{#" not in text
         assert text.endswith("\n")
-    assert f"#define SMFC_NUMERIC_{numeric.upper()} 1" in a["smfc_config.h"]
+    macro = "FIXED" if fixed else numeric.upper()
+    assert f"#define SMFC_NUMERIC_{macro} 1" in a["smfc_config.h"]
     h, c = a[f"{name}.h"], a[f"{name}.c"]
     assert plan.digest in h and plan.digest in c and numeric in c
+    t, sfx = ("smfc_q", "_q") if fixed else ("smfc_real", "_f")
     for proto in (f"void {name}_init({name}_t *self);", f"void {name}_reset({name}_t *self);",
                   f"unsigned {name}_step({name}_t *self, const {name}_inputs_t *in, "
                   f"{name}_outputs_t *out);",
-                  f"unsigned {name}_step_v({name}_t *self, const smfc_real *in, smfc_real *out);",
+                  f"unsigned {name}_step_v({name}_t *self, const {t} *in, {t} *out);",
                   f"#define {name}_N_INPUTS 5", f"#define {name}_N_OUTPUTS 3"):
         assert proto in h
     assert "(4.11)" in c and "(4.13)" in c  # steps cite the book
     assert "%f" not in c
-    if plan["fuzzy_systems"]:
-        assert f"static const smfc_t1_system {name}_gain_sys" in c
+    if plan.fuzzy_systems:
+        assert f"static const smfc_t1_system{sfx} {name}_gain_sys" in c
+        assert "(3.20)" in c
 
 
 def test_write_controller_twice_gives_identical_bytes(tmp_path: Path) -> None:
@@ -95,7 +102,7 @@ def test_unknown_numeric() -> None:
 def test_struct_order_matches_plan() -> None:
     plan = PLANS["adaptive_gain"]
     h = render_controller(plan, "float64")[f"{plan.name}.h"]
-    fields = re.findall(r"smfc_real (\w+);", h)
+    fields = re.findall(r"smfc_real (\w+);", h.split("/* inputs, in plan order */")[1])
     expect = (plan.names("inputs") + plan.names("outputs") + plan.names("parameters")
               + plan.names("states"))
     assert fields == expect
@@ -105,6 +112,10 @@ def test_struct_order_matches_plan() -> None:
 
 
 # -- literals and expressions ----------------------------------------------------------------
+def c_literal(v: float | str, numeric: str) -> str:
+    return get(numeric).literal(float(v))
+
+
 @pytest.mark.parametrize("v", [0.0, 1.0, 3, 0.1, -0.4, 1e-05, 2.5000000000000004, 1e16, 1e-300,
                                123456789.123, -0.0, math.pi])
 def test_literals_round_trip(v: float) -> None:
@@ -128,19 +139,20 @@ def test_literal_specials() -> None:
         c_literal(float("nan"), "float64")
 
 
-def test_expressions_fully_parenthesised() -> None:
-    """Same association as the reference (py_expr): every binary operation in parentheses."""
-    steps = {s["target"]: s for s in PLANS["adaptive_gain"]["steps"]}
-    assert c_expr(steps["s"]["expr"], "float64") == "((self->p.lam * sig_e) + sig_de)"
-    assert c_expr(steps["u"]["expr"], "float32") == (
-        "(((self->p.m_hat * self->p.l_hat) * self->p.l_hat) * (((in->ddtheta_d - (self->p.lam"
-        " * sig_de)) - ((self->p.g_hat / self->p.l_hat) * smfc_sin(in->theta))) - (self->x.K_hat"
-        " * smfc_sign(sig_s))))")
-    assert c_expr(["neg", ["num", -2.0]], "float32") == "(-(-2.0f))"
-    assert c_expr(["clip", ["in", "a"], ["num", 0.0], ["num", 1.0]], "float64") == \
-        "smfc_clip(in->a, 0.0, 1.0)"
-    with pytest.raises(DescriptionError):
-        c_expr(["pow", ["num", 1.0], ["num", 2.0]], "float64")
+def test_one_operation_per_statement_in_reference_order() -> None:
+    """The step IR: the reference's association, one named temporary per operation."""
+    plan = PLANS["adaptive_gain"]
+    c64 = render_controller(plan, "float64")[f"{plan.name}.c"]
+    assert "const smfc_real t_s_1 = self->p.lam * sig_e;\n    const smfc_real sig_s = t_s_1 + sig_de;" \
+        in c64.replace(" /* sliding variable s = lambda e + de (4.11) */", "")
+    c32 = render_controller(plan, "float32")[f"{plan.name}.c"]
+    for stmt in ("const smfc_real t_u_6 = smfc_sin_f(in->theta);",
+                 "const smfc_real t_u_9 = smfc_sign_f(sig_s);",
+                 "const smfc_real t_u_10 = self->x.K_hat * t_u_9;",
+                 "const smfc_real tn_K_hat_6 = 0.001f * tn_K_hat_5;",
+                 "self->x.K_hat = smfc_clip_f(n_K_hat, 0.0f, 5.0f);"):
+        assert stmt in c32, stmt
+    assert c32.index("t_u_9 =") < c32.index("t_u_10 =") < c32.index("sig_u =")
 
 
 def test_render_time_limits() -> None:
@@ -153,7 +165,7 @@ def test_render_time_limits() -> None:
     c.output("y", c.signal("y", fs(x)))
     with pytest.raises(DescriptionError, match="SMFC_MAX_MFS_PER_INPUT"):
         render_controller(c.lower(), "float64")
-    header = (runtime_dir() / "smfc_fuzzy.h").read_text()
+    header = (runtime_dir() / "smfc_runtime.h").read_text()
     for macro in ("SMFC_MAX_INPUTS", "SMFC_MAX_MFS_PER_INPUT"):
         m = re.search(rf"#define {macro} (\d+)", header)
         assert m is not None and int(m.group(1)) == getattr(render_mod, macro)
@@ -167,14 +179,15 @@ def test_strict_compile(kind: str, numeric: str, cc: str, tmp_path: Path) -> Non
     plan = PLANS[kind]
     write_controller(plan, numeric, tmp_path)
     sources = sorted(tmp_path.glob("*.c"))
-    assert len(sources) == (3 if plan["fuzzy_systems"] else 2)
+    assert len(sources) == (4 if plan.fuzzy_systems else 3)
     compile_objects(sources, tmp_path / "obj", include=[tmp_path], cc=_need(cc))  # -Werror
 
 
 def _run_fixed(plan, numeric: str, out: Path) -> list[list[float]]:
     write_controller(plan, numeric, out)
     cc = "cc" if shutil.which("cc") else "gcc"
-    subprocess.run(f"{cc} -std=c99 *.c -lm -o main", shell=True, cwd=out, check=True)
+    line = BUILD_LINE.replace("cc ", f"{cc} ", 1)
+    subprocess.run(f"{line} -o main", shell=True, cwd=out, check=True)
     text = subprocess.run([str(out / "main")], capture_output=True, text=True, check=True).stdout
     return [[float(v) for v in line.split()] for line in text.splitlines()]
 
@@ -183,7 +196,7 @@ def _run_fixed(plan, numeric: str, out: Path) -> list[list[float]]:
 def test_directory_builds_on_its_own(kind: str, tmp_path: Path) -> None:
     plan = PLANS[kind]
     ref = ReferenceController(plan)
-    start = [float(q["value"]) for q in plan["inputs"]]
+    start = [q.value for q in plan.inputs]
     expect = {}
     for k in range(render_mod.MAIN_STEPS):
         expect[k] = ref.step(start)
@@ -214,7 +227,7 @@ def test_odd_names_do_not_clash(tmp_path: Path) -> None:
         for cc in COMPILERS:
             compile_objects(sorted(d.glob("*.c")), d / cc.replace("/", "_"), include=[d],
                             cc=_need(cc))
-    cmd = [shutil.which("gcc") or "cc", *STRICT_FLAGS, *FP_FLAGS, "odd.c", "main_odd.c", "-lm",
+    cmd = [shutil.which("gcc") or "cc", *STRICT_FLAGS, *FP_FLAGS, "odd.c", "odd_host.c", "main_odd.c", "-lm",
            "-o", "m"]
     subprocess.run(cmd, cwd=tmp_path / "float64", check=True)
     rows = subprocess.run([str(tmp_path / "float64" / "m")], capture_output=True, text=True,

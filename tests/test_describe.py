@@ -86,8 +86,8 @@ def test_grid_table_size_is_checked():
             {"A": 1.0, "B": 2.0})
     _raises("fuzzy_system[g].rules", FuzzySystem, "g", [x], grid_rules([["A"]]), {"A": 1.0})
     ok = FuzzySystem("g", [x, y], grid_rules([["A", "B"], ["B", "A"]]), {"A": 1.0, "B": 2.0})
-    assert ok.lower()["antecedents"] == [[0, 0], [0, 1], [1, 0], [1, 1]]
-    assert ok.lower()["consequents"] == [1.0, 2.0, 2.0, 1.0]
+    assert ok.lower().antecedents == ((0, 0), (0, 1), (1, 0), (1, 1))
+    assert ok.lower().consequents == (1.0, 2.0, 2.0, 1.0)
 
 
 def test_bad_controllers():
@@ -125,16 +125,16 @@ def test_example_lowers_to_a_deterministic_plan(pendulum):
     a = pendulum.controller("fuzzy_gain").lower()
     b = pendulum.controller("fuzzy_gain").lower()
     assert a.json == b.json and a.digest == b.digest
-    vrs = [q["vr"] for sec in ("inputs", "outputs", "parameters", "states") for q in a[sec]]
+    vrs = [q.vr for sec in ("inputs", "outputs", "parameters", "states") for q in getattr(a, sec)]
     assert len(vrs) == len(set(vrs))
-    assert [s["target"] for s in a["steps"]] == ["e", "de", "s", "K", "u"]
-    assert a["steps"][3]["kind"] == "fuzzy"
+    assert [s.target for s in a.steps] == ["e", "de", "s", "K", "u"]
+    assert a.steps[3].kind == "fuzzy"
 
 
 def test_plan_with_other_parameters(pendulum_plans):
     plan = pendulum_plans["conventional"]
     tuned = plan.with_parameters(K0=1.2)
-    assert [p["value"] for p in tuned["parameters"] if p["name"] == "K0"] == [1.2]
-    assert tuned.digest != plan.digest and plan["parameters"][-1]["value"] == 0.8
+    assert [p.value for p in tuned.parameters if p.name == "K0"] == [1.2]
+    assert tuned.digest != plan.digest and plan.parameters[-1].value == 0.8
     _raises("parameter", plan.with_parameters, K9=1.0)
     _raises("parameter[K0]", plan.with_parameters, K0=math.nan)

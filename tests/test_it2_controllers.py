@@ -121,7 +121,7 @@ def test_normalised_firings_and_interval_ends():
     c.output("y_r", c.signal("yr", fs.interval_right(e, de)))
     c.output("sum_hl", c.signal("shl", sum(hl[1:], start=hl[0])))
     plan = c.lower()
-    assert sum(1 for s in plan["steps"] if s["kind"] == "fuzzy") == 1  # one evaluation
+    assert sum(1 for s in plan.steps if s.kind == "fuzzy") == 1  # one evaluation
     ref = ReferenceController(plan)
     cc = build_controller(plan, "float64")
     for x in ([0.2, -0.1], [0.0, 0.0], [0.9, 0.4], [-2.0, 1.5]):
@@ -139,7 +139,7 @@ def test_first_order_tsk_and_type1_firings():
     c.output("y", c.signal("y", fs(a)))
     c.output("h0", c.signal("h0", fs.firing(0, a)))
     plan = c.lower()
-    assert plan["fuzzy_systems"][0]["order"] == 1
+    assert plan.fuzzy_systems[0].order == 1
     ref = ReferenceController(plan)
     cc = build_controller(plan, "float64")
     for v in (-1.0, -0.5, 0.0, 0.25, 1.0):
@@ -161,7 +161,7 @@ def test_first_order_tsk_and_type1_firings():
 ])
 def test_interval_membership_functions(mf, x, lo, hi):
     spec = mf.lower()
-    got = it2_mf_eval(spec["kind"], spec["coeffs"], x)
+    got = it2_mf_eval(spec.kind, spec.coeffs, x)
     assert got == pytest.approx((lo, hi), rel=1e-14)
     assert got[0] <= got[1]
 
@@ -197,5 +197,5 @@ def test_it2_example_plan_is_one_source(tmp_path: Path):
     files = {p.name: p for p in write_controller(plan, "float64", tmp_path)}
     assert {"smfc_fzx.c", "smfc_tr.c"} <= set(files)
     text = files["it2_pendulum.c"].read_text()
-    assert text.count("SMFC_IT2_GMEAN") == 10 and "SMFC_RED_SORTFREE" in text
+    assert text.count("SMFC_MF_IT2_GMEAN") == 10 and "SMFC_TR_SORTFREE" in text
     assert "IF s_n is PB AND ds_n is PB THEN y in [-1.0, -1.0]" in text

@@ -13,19 +13,19 @@ from smfc_fmi.reference.fuzzy import T1System, mf_eval
 
 
 def test_gaussian_scale_conventions():
-    k, p = Gaussian(1.0, 0.5).lower()["kind"], Gaussian(1.0, 0.5).lower()["coeffs"]
+    k, p = Gaussian(1.0, 0.5).lower().kind, Gaussian(1.0, 0.5).lower().coeffs
     assert mf_eval(k, p, 2.0) == pytest.approx(math.exp(-1.0 / (2 * 0.25)), rel=1e-15)
-    p2 = Gaussian(1.0, 0.5, scale="sigma2").lower()["coeffs"]
+    p2 = Gaussian(1.0, 0.5, scale="sigma2").lower().coeffs
     assert mf_eval(k, p2, 2.0) == pytest.approx(math.exp(-1.0 / 0.25), rel=1e-15)
 
 
 def test_bell_and_sigmoid():
     b = Bell(2.0, 3.0, 1.0).lower()
-    assert mf_eval(b["kind"], b["coeffs"], 3.0) == pytest.approx(0.5, rel=1e-15)
-    assert mf_eval(b["kind"], b["coeffs"], 5.0) == pytest.approx(1 / (1 + 2.0**6), rel=1e-15)
+    assert mf_eval(b.kind, b.coeffs, 3.0) == pytest.approx(0.5, rel=1e-15)
+    assert mf_eval(b.kind, b.coeffs, 5.0) == pytest.approx(1 / (1 + 2.0**6), rel=1e-15)
     s = Sigmoid(2.0, 1.0).lower()
-    assert mf_eval(s["kind"], s["coeffs"], 1.0) == 0.5
-    assert mf_eval(s["kind"], s["coeffs"], 2.0) == pytest.approx(1 / (1 + math.exp(-2)), rel=1e-15)
+    assert mf_eval(s.kind, s.coeffs, 1.0) == 0.5
+    assert mf_eval(s.kind, s.coeffs, 2.0) == pytest.approx(1 / (1 + math.exp(-2)), rel=1e-15)
 
 
 @pytest.mark.parametrize("abs_s, k", [(0.0, 0.0), (0.2, 0.2), (0.4, 0.4), (0.6, 0.6),

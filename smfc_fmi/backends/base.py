@@ -84,8 +84,9 @@ class Printer(ABC):
     def output_member(self, name: str) -> dict[str, Any]: ...
 
     @abstractmethod
-    def nonfinite(self, outputs: list[str]) -> str:
-        """The C condition under which the step raises SMFC_FLAG_NONFINITE."""
+    def nonfinite(self, outputs: list[str]) -> tuple[list[Line], str]:
+        """Statements testing each output, and the C condition under which the step raises
+        SMFC_FLAG_NONFINITE."""
 
     def extra_note(self, st: FuzzyEval, kind: str) -> str:
         """Format note of an extra output of a fuzzy evaluation (empty for floats)."""

@@ -550,8 +550,9 @@ class FixedPrinter(Printer):
         return Line(f"{c_name(c.state)} = {code};",
                     f"clipped to [{c.lo!r}, {c.hi!r}] in {q_name(sv.frac)}")
 
-    def nonfinite(self, outputs: list[str]) -> str:
-        return " || ".join(f"{qfn('saturated')}(out->{o})" for o in outputs)
+    def nonfinite(self, outputs: list[str]) -> tuple[list[Line], str]:
+        lines = [Line(f"const int saturated_{o} = {qfn('saturated')}(out->{o});") for o in outputs]
+        return lines, " || ".join(f"saturated_{o}" for o in outputs)
 
     def member(self, q: Quantity, kind: str) -> dict[str, Any]:
         v = self.members[kind][q.name]

@@ -61,8 +61,9 @@ class FloatPrinter(Printer):
         return Line(f"{c_name(c.state)} = smfc_clip_f({c_name(c.next)}, {lit(c.lo)}, {lit(c.hi)});",
                     "")
 
-    def nonfinite(self, outputs: list[str]) -> str:
-        return "!(" + " && ".join(f"smfc_isfinite_f(out->{o})" for o in outputs) + ")"
+    def nonfinite(self, outputs: list[str]) -> tuple[list[Line], str]:
+        lines = [Line(f"const int finite_{o} = smfc_isfinite_f(out->{o});") for o in outputs]
+        return lines, "!(" + " && ".join(f"finite_{o}" for o in outputs) + ")"
 
     def member(self, q: Quantity, kind: str) -> dict[str, Any]:
         notes = " ".join(n for n in (q.description, f"[{q.unit}]" if q.unit else "") if n)

@@ -162,7 +162,7 @@ def context(plan: Plan, backend: Backend) -> dict[str, Any]:
         "states": [p.member(q, "state") for q in plan.states],
         "outputs": outputs, "signals": signals, "systems": list(systems.values()),
         "updates": _updates(p, ir), "commits": [p.commit(c) for c in ir.commits],
-        "nonfinite": p.nonfinite([o.name for o in plan.outputs]),
+        "nonfinite": p.nonfinite([o.name for o in plan.outputs]),  # (statements, condition)
         "headers": backend.step_headers(plan, ext),
         "uses_self": bool(plan.uses("param") or plan.uses("state") or plan.updates),
         "uses_in": bool(plan.uses("in")),
