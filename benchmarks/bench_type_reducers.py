@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from smfc_fmi.build.cc import compile_objects, find_cc, run  # noqa: E402
 from smfc_fmi.fuzzy import METHODS, type_reduce  # noqa: E402
-from smfc_fmi.sil_tr import write_sources  # noqa: E402
+from smfc_fmi.sim.sil_tr import write_sources  # noqa: E402
 
 SIZES = (9, 25, 49, 100)
 
@@ -39,16 +39,6 @@ HARNESS = r"""
 #include <time.h>
 #include "smfc_tr.h"
 
-typedef int (*tr_fn)(const smfc_real *, const smfc_real *, const smfc_real *, const smfc_real *,
-                     size_t, smfc_real, smfc_real, smfc_tr_slot *, smfc_real *, smfc_real *);
-
-static int bmm_half(const smfc_real *a, const smfc_real *b, const smfc_real *c, const smfc_real *d,
-                    size_t n, smfc_real l, smfc_real r, smfc_tr_slot *w, smfc_real *yl,
-                    smfc_real *yr)
-{
-    return smfc_tr_bmm(a, b, c, d, n, SMFC_R(0.5), l, r, w, yl, yr);
-}
-
 static double now_ns(void)
 {
     struct timespec ts;
@@ -58,22 +48,22 @@ static double now_ns(void)
 
 int main(int argc, char **argv)
 {
-    static const tr_fn fns[9] = {smfc_tr_km, smfc_tr_ekm, smfc_tr_iasc, smfc_tr_eiasc,
-                                 smfc_tr_sortfree, smfc_tr_nt, bmm_half, smfc_tr_first_order,
-                                 smfc_tr_wm};
+    static const smfc_tr_method methods[9] = {SMFC_TR_KM, SMFC_TR_EKM, SMFC_TR_IASC,
+                                              SMFC_TR_EIASC, SMFC_TR_SORTFREE, SMFC_TR_NT,
+                                              SMFC_TR_BMM, SMFC_TR_FIRST_ORDER, SMFC_TR_WM};
     static const char *names[9] = {"km", "ekm", "iasc", "eiasc", "sortfree", "nt", "bmm",
                                    "first_order", "wm"};
     FILE *f;
     size_t sets, n, i, k, s;
     smfc_real *data, yl, yr;
-    smfc_tr_slot *work;
+    smfc_tr_slot_f *work;
     double target, sink = 0.0;
     if (argc != 3 || (f = fopen(argv[1], "r")) == NULL || fscanf(f, "%zu %zu", &sets, &n) != 2) {
         return 2;
     }
     target = atof(argv[2]) * 1e6;
     data = malloc(sets * 4u * n * sizeof(smfc_real));
-    work = malloc(SMFC_TR_WORK(n) * sizeof(smfc_tr_slot));
+    work = malloc(SMFC_TR_WORK(n) * sizeof(smfc_tr_slot_f));
     if (data == NULL || work == NULL) {
         return 2;
     }
@@ -93,7 +83,8 @@ int main(int argc, char **argv)
             for (r = 0; r < reps; r++) {
                 for (s = 0; s < sets; s++) {
                     const smfc_real *b = data + s * 4u * n;
-                    fns[k](b, b + n, b + 2u * n, b + 3u * n, n, SMFC_R(0.0), SMFC_R(0.0), work, &yl, &yr);
+                    smfc_tr_reduce_f(methods[k], b, b + n, b + 2u * n, b + 3u * n, n, SMFC_R(0.5),
+                                     SMFC_R(0.0), SMFC_R(0.0), work, &yl, &yr);
                     sink += (double)yl;
                 }
             }
@@ -108,7 +99,8 @@ int main(int argc, char **argv)
             for (r = 0; r < reps; r++) {
                 for (s = 0; s < sets; s++) {
                     const smfc_real *b = data + s * 4u * n;
-                    fns[k](b, b + n, b + 2u * n, b + 3u * n, n, SMFC_R(0.0), SMFC_R(0.0), work, &yl, &yr);
+                    smfc_tr_reduce_f(methods[k], b, b + n, b + 2u * n, b + 3u * n, n, SMFC_R(0.5),
+                                     SMFC_R(0.0), SMFC_R(0.0), work, &yl, &yr);
                     sink += (double)yr;
                 }
             }

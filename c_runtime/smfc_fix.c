@@ -20,11 +20,14 @@
  *   log2u(v), v >= 1: v = 2^n m (clz), m = (1 + j/16)(1 + s) with a 16-entry reciprocal
  *       table, s < 1/16, ln(1 + s) by its Taylor polynomial of degree 8 in Q34 (truncation
  *       < 2^-39): error <= 1.1 LSB of Q32.32 for every v.
- *   pow(x, p) = 2^(p log2 x) (p log2 x clamped before it can overflow, smfc_q_mul_log2):
+ *   pow(x, p) = 2^(p log2 x) (p log2 x clamped before it can overflow, smfc_mul_log2_q):
  *       error <= 1 LSB of the result format + (2e-9 + 2e-10 p) relative; pow(0, p > 0) = 0.
  *   sqrt: integer square root of x * 2^(2 fr - fx), rounded: error <= 1/2 LSB of the result.
  *   div: exact quotient rounded to nearest: error <= 1/2 LSB of the result.
  */
+#if defined(__clang__) || !defined(__GNUC__)
+#pragma STDC FP_CONTRACT OFF /* integer code; the pragma for uniformity (gcc ignores it) */
+#endif
 #include "smfc_fix.h"
 
 #define SMFC_LN2_Q32 2977044472u       /* ln 2 * 2^32 */
@@ -35,13 +38,13 @@
 #define SMFC_PIO2_Q31 3373259426u       /* pi / 2 * 2^31 */
 
 /* 2^(-j/16) * 2^31, j = 0..15 */
-static const uint32_t smfc_exp2_tab[16] = {
+static const uint32_t exp2_tab[16] = {
     2147483648u, 2056437387u, 1969251188u, 1885761398u, 1805811301u, 1729250827u,
     1655936265u, 1585730000u, 1518500250u, 1454120821u, 1392470869u, 1333434672u,
     1276901417u, 1222764986u, 1170923762u, 1121280436u,
 };
 
-int32_t smfc_q_div(int32_t a, int32_t b, int k)
+smfc_q smfc_div_q(smfc_q a, smfc_q b, int k)
 {
     const int neg = (a < 0) != (b < 0);
     const uint64_t ua = a < 0 ? (uint64_t)(-(int64_t)(a < -INT32_MAX ? -INT32_MAX : a))
@@ -85,27 +88,27 @@ int32_t smfc_q_div(int32_t a, int32_t b, int k)
     if (q > (uint64_t)INT32_MAX) {
         q = (uint64_t)INT32_MAX;
     }
-    return neg ? -(int32_t)q : (int32_t)q;
+    return neg ? -(smfc_q)q : (smfc_q)q;
 }
 
 /* (a * b) / 2^32 rounded, a * b < 2^63 */
-static uint64_t smfc_mulq32(uint64_t a, uint64_t b)
+static uint64_t mulq32(uint64_t a, uint64_t b)
 {
     return (a * b + 0x80000000u) >> 32u;
 }
 
 /* (a * b) / 2^31 rounded, a * b < 2^63 */
-static uint64_t smfc_mulq31(uint64_t a, uint64_t b)
+static uint64_t mulq31(uint64_t a, uint64_t b)
 {
     return (a * b + 0x40000000u) >> 31u;
 }
 
-int32_t smfc_q_exp2n(uint64_t t)
+smfc_q smfc_exp2n_q(uint64_t t)
 {
     const uint64_t k = t >> 32u;
     const uint32_t phi = (uint32_t)(t & 0xFFFFFFFFu);
     const uint32_t j = phi >> 28u;
-    const uint64_t rho = smfc_mulq32((uint64_t)(phi & 0x0FFFFFFFu), SMFC_LN2_Q32); /* Q32 */
+    const uint64_t rho = mulq32((uint64_t)(phi & 0x0FFFFFFFu), SMFC_LN2_Q32); /* Q32 */
     uint64_t h;
     unsigned s;
     if (k >= 31u) {
@@ -113,19 +116,19 @@ int32_t smfc_q_exp2n(uint64_t t)
     }
     /* e^-rho = 1 - rho (1 - rho (1/2 - rho (1/6 - rho (1/24 - rho / 120)))) in Q32 */
     h = 35791394u;
-    h = 178956971u - smfc_mulq32(rho, h);
-    h = 715827883u - smfc_mulq32(rho, h);
-    h = 2147483648u - smfc_mulq32(rho, h);
-    h = 4294967296u - smfc_mulq32(rho, h);
-    h = 4294967296u - smfc_mulq32(rho, h);
+    h = 178956971u - mulq32(rho, h);
+    h = 715827883u - mulq32(rho, h);
+    h = 2147483648u - mulq32(rho, h);
+    h = 4294967296u - mulq32(rho, h);
+    h = 4294967296u - mulq32(rho, h);
     /* table (Q31) * polynomial (Q32) = Q63, then / 2^(33 + k) rounded: Q30 */
     s = 33u + (unsigned)k;
-    return (int32_t)(((uint64_t)smfc_exp2_tab[j] * h + ((uint64_t)1 << (s - 1u))) >> s);
+    return (smfc_q)(((uint64_t)exp2_tab[j] * h + ((uint64_t)1 << (s - 1u))) >> s);
 }
 
 /* 2^63 / a: a linear first guess (48/17 - 32/17 a, relative error <= 1/17) and three Newton
  * steps y += y (1 - a y), multiplications only */
-uint32_t smfc_q_recip31(uint32_t a)
+uint32_t smfc_recip31_q(uint32_t a)
 {
     uint64_t y = 6063483241u - (((uint64_t)a * 4042322161u) >> 32u);
     unsigned i;
@@ -133,8 +136,8 @@ uint32_t smfc_q_recip31(uint32_t a)
         const uint64_t p = (uint64_t)a * y; /* 2^63 (1 + eps), |eps| <= 1/17: < 2^64 */
         const int64_t err = p <= ((uint64_t)1 << 63u) ? (int64_t)(((uint64_t)1 << 63u) - p)
                                                       : -(int64_t)(p - ((uint64_t)1 << 63u));
-        const int64_t e31 = smfc_q_floor_shr(err, 31u); /* |e31| < 2^28 */
-        y = (uint64_t)((int64_t)y + smfc_q_floor_shr((int64_t)y * e31, 32u));
+        const int64_t e31 = smfc_floor_shr_q(err, 31u); /* |e31| < 2^28 */
+        y = (uint64_t)((int64_t)y + smfc_floor_shr_q((int64_t)y * e31, 32u));
     }
     return y > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)y;
 }
@@ -142,9 +145,9 @@ uint32_t smfc_q_recip31(uint32_t a)
 /* n / d rounded to nearest, ties up, for 2^30 < d < 2^31 and n <= 2^60, without a division:
  * the quotient from the reciprocal of d (a few units off at most), then corrected by its exact
  * remainder (-d <= 2 (n - q d) < d) */
-static uint32_t smfc_div_q60(uint64_t n, uint32_t d)
+static uint32_t div_q60(uint64_t n, uint32_t d)
 {
-    const uint64_t y = smfc_q_recip31(2u * d);        /* ~ 2^62 / d */
+    const uint64_t y = smfc_recip31_q(2u * d);        /* ~ 2^62 / d */
     int64_t q = (int64_t)(((n >> 28u) * y) >> 34u);  /* ~ n / d (n >> 28 < 2^32 + 1) */
     int64_t r = (int64_t)n - q * (int64_t)d;
     unsigned i;
@@ -159,44 +162,44 @@ static uint32_t smfc_div_q60(uint64_t n, uint32_t d)
     return (uint32_t)q;
 }
 
-int32_t smfc_q_logistic2(int64_t t)
+smfc_q smfc_logistic2_q(int64_t t)
 {
     const int64_t lim = (int64_t)32 << 32;
     const int64_t c = t > lim ? lim : (t < -lim ? -lim : t);
     /* c >= 0: 2^-c / (1 + 2^-c); c < 0: 1 / (1 + 2^-|c|) -- both n / (2^30 + e), rounded */
-    const uint32_t e = (uint32_t)smfc_q_exp2n(c >= 0 ? (uint64_t)c : (uint64_t)(-c));
+    const uint32_t e = (uint32_t)smfc_exp2n_q(c >= 0 ? (uint64_t)c : (uint64_t)(-c));
     const uint64_t n = c >= 0 ? (uint64_t)e << 30u : (uint64_t)1 << 60u;
     if (e == 0u) {
         return c >= 0 ? 0 : SMFC_Q30_ONE;
     }
     if (e >= (uint32_t)SMFC_Q30_ONE) {
-        return (int32_t)1 << 29u; /* 2^30 / 2^31 or 2^60 / 2^31: exactly 1/2 */
+        return (smfc_q)1 << 29u; /* 2^30 / 2^31 or 2^60 / 2^31: exactly 1/2 */
     }
-    return (int32_t)smfc_div_q60(n, (uint32_t)SMFC_Q30_ONE + e);
+    return (smfc_q)div_q60(n, (uint32_t)SMFC_Q30_ONE + e);
 }
 
 /* ---- log2 and pow ---- */
 
 /* ceil(2^32 / (1 + j/16)), j = 1..15 (j = 0: 2^32, exact) */
-static const uint32_t smfc_log2_rtab[16] = {
+static const uint32_t log2_rtab[16] = {
     0u, 4042322161u, 3817748708u, 3616814566u, 3435973837u, 3272356036u, 3123612579u,
     2987803337u, 2863311531u, 2748779070u, 2643056798u, 2545165806u, 2454267027u,
     2369637129u, 2290649225u, 2216757315u,
 };
 /* log2(2^32 / rtab[j]) * 2^34 (exactly the reciprocal used, so its rounding cancels) */
-static const uint64_t smfc_log2_ltab[16] = {
+static const uint64_t log2_ltab[16] = {
     0u, 1502600171u, 2919289293u, 4259362242u, 5530682555u, 6739961995u, 7892975106u,
     8994725909u, 10049579237u, 11061365109u, 12033462725u, 12968868526u, 13870251939u,
     14740001257u, 15580261792u, 16392967778u,
 };
 /* 2^34 / k, k = 1..8: the Taylor coefficients of ln(1 + s) */
-static const uint64_t smfc_ln1p_tab[8] = {
+static const uint64_t ln1p_tab[8] = {
     17179869184u, 8589934592u, 5726623061u, 4294967296u, 3435973837u, 2863311531u,
     2454267026u, 2147483648u,
 };
 #define SMFC_LOG2E_Q32 6196328019u /* log2 e * 2^32 */
 
-static unsigned smfc_clz32(uint32_t v) /* v != 0 */
+static unsigned clz32(uint32_t v) /* v != 0 */
 {
 #if defined(__GNUC__)
     return (unsigned)__builtin_clz(v);
@@ -210,9 +213,9 @@ static unsigned smfc_clz32(uint32_t v) /* v != 0 */
 #endif
 }
 
-uint64_t smfc_q_log2u(uint32_t v)
+uint64_t smfc_log2u_q(uint32_t v)
 {
-    const unsigned z = v != 0u ? smfc_clz32(v) : 31u; /* log2(0) is the caller's case */
+    const unsigned z = v != 0u ? clz32(v) : 31u; /* log2(0) is the caller's case */
     const uint32_t m = v << z;               /* mantissa in [2^31, 2^32): v 2^z */
     const unsigned j = (unsigned)(m >> 27u) & 15u;
     uint64_t s;                               /* m / (2^31 (1 + j/16)) - 1, Q34, < 2^30 */
@@ -221,28 +224,28 @@ uint64_t smfc_q_log2u(uint32_t v)
     if (j == 0u) {
         s = (uint64_t)(m - 0x80000000u) << 3u;
     } else {
-        s = (((uint64_t)m * smfc_log2_rtab[j] + 0x10000000u) >> 29u) - ((uint64_t)1 << 34u);
+        s = (((uint64_t)m * log2_rtab[j] + 0x10000000u) >> 29u) - ((uint64_t)1 << 34u);
     }
     /* ln(1 + s) = s (1 - s (1/2 - s (1/3 - ... - s / 8))), s < 1/16: truncation < 2^-39 */
-    h = smfc_ln1p_tab[7];
+    h = ln1p_tab[7];
     for (k = 7u; k-- > 0u;) {
-        h = smfc_ln1p_tab[k] - ((s * h + ((uint64_t)1 << 33u)) >> 34u);
+        h = ln1p_tab[k] - ((s * h + ((uint64_t)1 << 33u)) >> 34u);
     }
     h = (s * h + ((uint64_t)1 << 33u)) >> 34u;                     /* ln(1 + s), Q34 */
     h = (h * SMFC_LOG2E_Q32 + ((uint64_t)1 << 31u)) >> 32u;        /* log2(1 + s), Q34 */
-    h += smfc_log2_ltab[j] + ((uint64_t)(31u - z) << 34u);
+    h += log2_ltab[j] + ((uint64_t)(31u - z) << 34u);
     return (h + 2u) >> 2u;
 }
 
-int64_t smfc_q_log2(int32_t a, unsigned fa)
+int64_t smfc_log2_q(smfc_q a, unsigned fa)
 {
     if (a <= 0) {
-        return SMFC_Q_LOG2_ZERO;
+        return SMFC_LOG2_ZERO_Q;
     }
-    return (int64_t)smfc_q_log2u((uint32_t)a) - (int64_t)fa * ((int64_t)1 << 32);
+    return (int64_t)smfc_log2u_q((uint32_t)a) - (int64_t)fa * ((int64_t)1 << 32);
 }
 
-int64_t smfc_q_mul_log2(int64_t l, uint32_t p, unsigned fp, int64_t lim)
+int64_t smfc_mul_log2_q(int64_t l, uint32_t p, unsigned fp, int64_t lim)
 {
     /* |l| p / 2^fp with |l| = H 2^32 + L: H p 2^(32 - fp) + L p / 2^fp (fp <= 32) or
      * (H p + L p / 2^32) / 2^(fp - 32) (fp > 32); clamped to lim before it can overflow */
@@ -269,7 +272,7 @@ int64_t smfc_q_mul_log2(int64_t l, uint32_t p, unsigned fp, int64_t lim)
     return l < 0 ? -(int64_t)r : (int64_t)r;
 }
 
-int32_t smfc_q_pow(int32_t a, unsigned fa, int32_t p, unsigned fp, unsigned fr)
+smfc_q smfc_pow_q(smfc_q a, unsigned fa, smfc_q p, unsigned fp, unsigned fr)
 {
     const int64_t lim = (int64_t)64 << 32;
     int64_t l;
@@ -277,15 +280,15 @@ int32_t smfc_q_pow(int32_t a, unsigned fa, int32_t p, unsigned fp, unsigned fr)
     int64_t n;
     int64_t sh;
     if (p == 0) {
-        return smfc_q_rs((int64_t)1 << fr, 0); /* x^0 = 1, also 0^0 as C's pow */
+        return smfc_rescale_q((int64_t)1 << fr, 0); /* x^0 = 1, also 0^0 as C's pow */
     }
     if (a <= 0) {
         return p > 0 ? 0 : SMFC_Q_MAX;
     }
-    l = smfc_q_log2(a, fa);
-    t = smfc_q_mul_log2(p > 0 ? l : -l, p > 0 ? (uint32_t)p : (uint32_t)(-(int64_t)p), fp, lim);
+    l = smfc_log2_q(a, fa);
+    t = smfc_mul_log2_q(p > 0 ? l : -l, p > 0 ? (uint32_t)p : (uint32_t)(-(int64_t)p), fp, lim);
     /* 2^t = 2^n 2^-(n - t), n = ceil(t) */
-    n = -smfc_q_floor_shr(-t, 32u);
+    n = -smfc_floor_shr_q(-t, 32u);
     sh = 30 - (int64_t)fr - n;
     if (sh > 62) {
         return 0;
@@ -293,85 +296,85 @@ int32_t smfc_q_pow(int32_t a, unsigned fa, int32_t p, unsigned fp, unsigned fr)
     if (sh < -31) {
         return SMFC_Q_MAX;
     }
-    return smfc_q_rs((int64_t)smfc_q_exp2n((uint64_t)(n * ((int64_t)1 << 32) - t)), (int)sh);
+    return smfc_rescale_q((int64_t)smfc_exp2n_q((uint64_t)(n * ((int64_t)1 << 32) - t)), (int)sh);
 }
 
 /* sin(p * pi/2 / 2^30) in Q2.30 for 0 <= p <= 2^29 (angle <= pi/4) */
-static int32_t smfc_sin_poly(uint32_t p)
+static smfc_q sin_poly(uint32_t p)
 {
     const uint64_t r = ((uint64_t)p * SMFC_PIO2_Q31 + 0x20000000u) >> 30u; /* Q31 */
-    const uint64_t z = smfc_mulq31(r, r);
+    const uint64_t z = mulq31(r, r);
     uint64_t h = 54u;
-    h = 5918u - smfc_mulq31(z, h);
-    h = 426088u - smfc_mulq31(z, h);
-    h = 17895697u - smfc_mulq31(z, h);
-    h = 357913941u - smfc_mulq31(z, h);
-    h = 2147483648u - smfc_mulq31(z, h);
-    return (int32_t)((r * h + 0x80000000u) >> 32u);
+    h = 5918u - mulq31(z, h);
+    h = 426088u - mulq31(z, h);
+    h = 17895697u - mulq31(z, h);
+    h = 357913941u - mulq31(z, h);
+    h = 2147483648u - mulq31(z, h);
+    return (smfc_q)((r * h + 0x80000000u) >> 32u);
 }
 
 /* cos(p * pi/2 / 2^30) in Q2.30 for 0 <= p <= 2^29 */
-static int32_t smfc_cos_poly(uint32_t p)
+static smfc_q cos_poly(uint32_t p)
 {
     const uint64_t r = ((uint64_t)p * SMFC_PIO2_Q31 + 0x20000000u) >> 30u;
-    const uint64_t z = smfc_mulq31(r, r);
+    const uint64_t z = mulq31(r, r);
     uint64_t h = 592u;
-    h = 53261u - smfc_mulq31(z, h);
-    h = 2982616u - smfc_mulq31(z, h);
-    h = 89478485u - smfc_mulq31(z, h);
-    h = 1073741824u - smfc_mulq31(z, h);
-    h = 2147483648u - smfc_mulq31(z, h);
-    return (int32_t)((h + 1u) >> 1u);
+    h = 53261u - mulq31(z, h);
+    h = 2982616u - mulq31(z, h);
+    h = 89478485u - mulq31(z, h);
+    h = 1073741824u - mulq31(z, h);
+    h = 2147483648u - mulq31(z, h);
+    return (smfc_q)((h + 1u) >> 1u);
 }
 
 /* sin of a binary angle (turns * 2^32) in Q2.30 */
-static int32_t smfc_sin_bam(uint32_t a)
+static smfc_q sin_bam(uint32_t a)
 {
     const uint32_t quadrant = a >> 30u;
     uint32_t p = a & 0x3FFFFFFFu;
-    int32_t v;
+    smfc_q v;
     if ((quadrant & 1u) != 0u) {
         p = 0x40000000u - p; /* sin(pi/2 + x) = sin(pi/2 - x) */
     }
-    v = p <= 0x20000000u ? smfc_sin_poly(p) : smfc_cos_poly(0x40000000u - p);
+    v = p <= 0x20000000u ? sin_poly(p) : cos_poly(0x40000000u - p);
     return (quadrant & 2u) != 0u ? -v : v;
 }
 
 /* radians with fa fraction bits -> binary angle (turns * 2^32 modulo 2^32, rounded): the
  * product with 2^62 / (2 pi) = SMFC_TURN_HI * 2^32 + SMFC_TURN_LO (error 1e-18 relative) is
  * formed from two 32 x 32-bit products, keeping exactly the bits the modulus needs */
-static uint32_t smfc_bam(int32_t a, unsigned fa)
+static uint32_t bam(smfc_q a, unsigned fa)
 {
     if (fa < 3u) {
         const int64_t prod = (int64_t)a * (int64_t)SMFC_TURN_Q34; /* |prod| < 2^62.4 */
-        return (uint32_t)(uint64_t)smfc_q_round_shr(prod, fa + 2u);
+        return (uint32_t)(uint64_t)smfc_round_shr_q(prod, fa + 2u);
     } else {
         const int64_t p1 = (int64_t)a * (int64_t)SMFC_TURN_HI;    /* < 2^59 */
         const int64_t p0 = (int64_t)a * (int64_t)SMFC_TURN_LO;    /* < 2^63 */
-        const int64_t h = p1 + smfc_q_floor_shr(p0, 32u);        /* product / 2^32, floor */
-        return (uint32_t)(uint64_t)smfc_q_round_shr(h, fa - 2u); /* / 2^(fa + 30 - 32) */
+        const int64_t h = p1 + smfc_floor_shr_q(p0, 32u);        /* product / 2^32, floor */
+        return (uint32_t)(uint64_t)smfc_round_shr_q(h, fa - 2u); /* / 2^(fa + 30 - 32) */
     }
 }
 
-int32_t smfc_q_sin(int32_t a, unsigned fa)
+smfc_q smfc_sin_q(smfc_q a, unsigned fa)
 {
-    return smfc_sin_bam(smfc_bam(a, fa));
+    return sin_bam(bam(a, fa));
 }
 
-int32_t smfc_q_cos(int32_t a, unsigned fa)
+smfc_q smfc_cos_q(smfc_q a, unsigned fa)
 {
-    return smfc_sin_bam(smfc_bam(a, fa) + 0x40000000u);
+    return sin_bam(bam(a, fa) + 0x40000000u);
 }
 
-int32_t smfc_q_exp(int32_t a, unsigned fa, unsigned fr)
+smfc_q smfc_exp_q(smfc_q a, unsigned fa, unsigned fr)
 {
     const unsigned s = fa + 30u;
     const int64_t p = (int64_t)a * SMFC_LOG2E_Q30;      /* a log2 e, Q(fa + 30) */
-    const int64_t n = -smfc_q_floor_shr(-p, s);          /* ceil */
+    const int64_t n = -smfc_floor_shr_q(-p, s);          /* ceil */
     const int64_t v = n * ((int64_t)1 << s) - p;         /* in [0, 2^s) */
-    const uint64_t v32 = fa >= 2u ? (uint64_t)smfc_q_round_shr(v, fa - 2u)
+    const uint64_t v32 = fa >= 2u ? (uint64_t)smfc_round_shr_q(v, fa - 2u)
                                   : (uint64_t)v << (2u - fa);
-    const int64_t m = (int64_t)smfc_q_exp2n(v32);        /* 2^-v in Q2.30, (1/2, 1] */
+    const int64_t m = (int64_t)smfc_exp2n_q(v32);        /* 2^-v in Q2.30, (1/2, 1] */
     const int64_t sh = 30 - (int64_t)fr - n;             /* result = m 2^(n + fr - 30) */
     if (sh > 62) {
         return 0;
@@ -379,26 +382,26 @@ int32_t smfc_q_exp(int32_t a, unsigned fa, unsigned fr)
     if (sh < -31) {
         return SMFC_Q_MAX;
     }
-    return smfc_q_rs(m, (int)sh);
+    return smfc_rescale_q(m, (int)sh);
 }
 
-int32_t smfc_q_tanh(int32_t a, unsigned fa)
+smfc_q smfc_tanh_q(smfc_q a, unsigned fa)
 {
-    const int32_t x = smfc_q_abs(a);
+    const smfc_q x = smfc_abs_q(a);
     int64_t t;
-    int32_t r;
+    smfc_q r;
     if ((int64_t)x >= ((int64_t)16 << fa)) {
         r = SMFC_Q30_ONE; /* tanh(16) = 1 - 2.5e-14 */
     } else {
         const int64_t p = (int64_t)x * SMFC_LOG2E_Q30; /* Q(fa + 30), < 2^35 * 2^fa */
-        t = fa >= 3u ? smfc_q_round_shr(p, fa - 3u) : p * ((int64_t)1 << (3u - fa)); /* 2|x| log2 e, Q32 */
-        r = SMFC_Q30_ONE - 2 * smfc_q_logistic2(t);
+        t = fa >= 3u ? smfc_round_shr_q(p, fa - 3u) : p * ((int64_t)1 << (3u - fa)); /* 2|x| log2 e, Q32 */
+        r = SMFC_Q30_ONE - 2 * smfc_logistic2_q(t);
     }
     return a < 0 ? -r : r;
 }
 
 /* floor(sqrt(x)) */
-static uint64_t smfc_isqrt64(uint64_t x)
+static uint64_t isqrt64(uint64_t x)
 {
     uint64_t res = 0u;
     uint64_t bit = (uint64_t)1 << 62u;
@@ -417,7 +420,7 @@ static uint64_t smfc_isqrt64(uint64_t x)
     return res;
 }
 
-int32_t smfc_q_sqrt(int32_t a, unsigned fa, unsigned fr)
+smfc_q smfc_sqrt_q(smfc_q a, unsigned fa, unsigned fr)
 {
     const int e = 2 * (int)fr - (int)fa;
     uint64_t n;
@@ -433,6 +436,6 @@ int32_t smfc_q_sqrt(int32_t a, unsigned fa, unsigned fr)
     } else {
         n = ((uint64_t)a + ((uint64_t)1 << (unsigned)(-e - 1))) >> (unsigned)(-e);
     }
-    y = (smfc_isqrt64(4u * n) + 1u) >> 1u; /* sqrt(n) rounded to nearest */
-    return y > (uint64_t)INT32_MAX ? SMFC_Q_MAX : (int32_t)y;
+    y = (isqrt64(4u * n) + 1u) >> 1u; /* sqrt(n) rounded to nearest */
+    return y > (uint64_t)INT32_MAX ? SMFC_Q_MAX : (smfc_q)y;
 }

@@ -10,7 +10,13 @@
 #include <math.h>
 #include <stdint.h>
 
-static inline int32_t smfc_q_from_double(double x, unsigned f)
+#include "smfc_fix.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+static inline smfc_q smfc_from_double_q(double x, unsigned f)
 {
     const double y = x * (double)((int64_t)1 << f);
     if (y != y) {
@@ -22,12 +28,16 @@ static inline int32_t smfc_q_from_double(double x, unsigned f)
     if (y <= -(double)INT32_MAX) {
         return -INT32_MAX;
     }
-    return (int32_t)floor(y + 0.5);
+    return (smfc_q)floor(y + 0.5);
 }
 
-static inline double smfc_q_to_double(int32_t r, unsigned f)
+static inline double smfc_to_double_q(smfc_q r, unsigned f)
 {
     return (double)r / (double)((int64_t)1 << f);
 }
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* SMFC_FIX_HOST_H */

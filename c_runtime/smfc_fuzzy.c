@@ -2,6 +2,9 @@
  * smfc_fuzzy.c -- see smfc_fuzzy.h. Each line mirrors smfc_fmi/reference/fuzzy.py: keep the
  * two in step (same operations in the same order, same comparisons).
  */
+#if defined(__clang__) || !defined(__GNUC__)
+#pragma STDC FP_CONTRACT OFF /* no fused a*b+c (gcc ignores the pragma: -ffp-contract=off) */
+#endif
 #include "smfc_fuzzy.h"
 
 static smfc_real clip01(smfc_real y)
@@ -15,7 +18,7 @@ static smfc_real clip01(smfc_real y)
     return y;
 }
 
-smfc_real smfc_mf_eval(const smfc_mf *mf, smfc_real x)
+smfc_real smfc_mf_eval_f(const smfc_mf_f *mf, smfc_real x)
 {
     const smfc_real *p = mf->p;
     switch (mf->kind) {
@@ -30,19 +33,19 @@ smfc_real smfc_mf_eval(const smfc_mf *mf, smfc_real x)
         return clip01((x - p[0]) * p[1]);
     case SMFC_MF_GAUSS: {
         const smfc_real d = x - p[0];
-        return smfc_exp(-(d * d) * p[1]);
+        return smfc_exp_f(-(d * d) * p[1]);
     }
     case SMFC_MF_BELL:
-        return SMFC_R(1.0) / (SMFC_R(1.0) + smfc_pow(smfc_fabs((x - p[0]) * p[1]), p[2]));
+        return SMFC_R(1.0) / (SMFC_R(1.0) + smfc_pow_f(smfc_abs_f((x - p[0]) * p[1]), p[2]));
     case SMFC_MF_SIGMOID:
-        return SMFC_R(1.0) / (SMFC_R(1.0) + smfc_exp(-(p[0] * (x - p[1]))));
+        return SMFC_R(1.0) / (SMFC_R(1.0) + smfc_exp_f(-(p[0] * (x - p[1]))));
     default:
         return SMFC_R(0.0);
     }
 }
 
-unsigned smfc_t1_eval_full(const smfc_t1_system *fs, const smfc_real *rows, const smfc_real *x,
-                           smfc_real *f, smfc_real *y)
+unsigned smfc_t1_eval_f(const smfc_t1_system_f *fs, const smfc_tsk_f *tsk, const smfc_real *x,
+                        smfc_real *f, smfc_real *y)
 {
     smfc_real grades[SMFC_MAX_INPUTS][SMFC_MAX_MFS_PER_INPUT];
     smfc_real num = SMFC_R(0.0);
@@ -56,14 +59,14 @@ unsigned smfc_t1_eval_full(const smfc_t1_system *fs, const smfc_real *rows, cons
     }
     /* grades of every input in every MF of its variable */
     for (j = 0u; j < fs->n_inputs; ++j) {
-        const smfc_t1_input *in = &fs->inputs[j];
+        const smfc_t1_input_f *in = &fs->inputs[j];
         unsigned k;
         if (in->n_mfs > SMFC_MAX_MFS_PER_INPUT) {
             *y = fs->no_fire;
             return SMFC_FLAG_NO_FIRE;
         }
         for (k = 0u; k < in->n_mfs; ++k) {
-            grades[j][k] = smfc_mf_eval(&in->mfs[k], x[j]);
+            grades[j][k] = smfc_mf_eval_f(&in->mfs[k], x[j]);
         }
     }
     /* firing f of each rule, accumulated into sum(f y_r) and sum(f) */
@@ -81,8 +84,8 @@ unsigned smfc_t1_eval_full(const smfc_t1_system *fs, const smfc_real *rows, cons
                 }
             }
         }
-        if (rows != NULL) { /* first-order TSK: y_r = c0 + sum_j a_j x_j */
-            const smfc_real *row = &rows[r * (fs->n_inputs + 1u)];
+        if (tsk != NULL) { /* first-order TSK: y_r = c0 + sum_j a_j x_j */
+            const smfc_real *row = &tsk->rows[r * (fs->n_inputs + 1u)];
             yr = row[0];
             for (j = 0u; j < fs->n_inputs; ++j) {
                 yr = yr + row[1u + j] * x[j];
@@ -102,9 +105,4 @@ unsigned smfc_t1_eval_full(const smfc_t1_system *fs, const smfc_real *rows, cons
     }
     *y = num / den;
     return 0u;
-}
-
-unsigned smfc_t1_eval(const smfc_t1_system *fs, const smfc_real *x, smfc_real *y)
-{
-    return smfc_t1_eval_full(fs, NULL, x, NULL, y);
 }

@@ -2,11 +2,14 @@
  * smfc_fuzzy_q.c -- see smfc_fuzzy_q.h. Mirrors smfc_fuzzy.c operation for operation in
  * integers (same comparisons, same rule order).
  */
+#if defined(__clang__) || !defined(__GNUC__)
+#pragma STDC FP_CONTRACT OFF /* integer code; the pragma for uniformity (gcc ignores it) */
+#endif
 #include "smfc_fuzzy_q.h"
 
 #define SMFC_GAUSS_ZMAX 2989149405u /* sqrt(31) * 2^29: 2^-(z^2) < 2^-31 beyond */
 
-static int64_t smfc_qclip01(int64_t y)
+static int64_t clip01(int64_t y)
 {
     if (y > (int64_t)SMFC_Q30_ONE) {
         y = SMFC_Q30_ONE;
@@ -18,19 +21,19 @@ static int64_t smfc_qclip01(int64_t y)
 }
 
 /* x - a exactly, clamped to +-(2^31 - 1) */
-static int64_t smfc_qdiff(int32_t x, int32_t a)
+static int64_t diff(smfc_q x, smfc_q a)
 {
     const int64_t d = (int64_t)x - (int64_t)a;
     return d > (int64_t)INT32_MAX ? (int64_t)INT32_MAX
                                   : (d < -(int64_t)INT32_MAX ? -(int64_t)INT32_MAX : d);
 }
 
-static int64_t smfc_qramp(int32_t x, int32_t a, int32_t k, uint8_t sh)
+static int64_t ramp(smfc_q x, smfc_q a, smfc_q k, uint8_t sh)
 {
-    return smfc_q_round_shr(smfc_qdiff(x, a) * (int64_t)k, sh);
+    return smfc_round_shr_q(diff(x, a) * (int64_t)k, sh);
 }
 
-int32_t smfc_qgauss(int32_t x, int32_t m, int32_t s, unsigned sh)
+smfc_q smfc_gauss_q(smfc_q x, smfc_q m, smfc_q s, unsigned sh)
 {
     const int64_t d = (int64_t)x - (int64_t)m; /* |d| < 2^32, |s| < 2^30 */
     const uint64_t ad = (uint64_t)(d < 0 ? -d : d);
@@ -38,10 +41,10 @@ int32_t smfc_qgauss(int32_t x, int32_t m, int32_t s, unsigned sh)
     if (z >= SMFC_GAUSS_ZMAX) {
         return 0;
     }
-    return smfc_q_exp2n((z * z + ((uint64_t)1 << 25u)) >> 26u); /* z^2 in Q32.32 */
+    return smfc_exp2n_q((z * z + ((uint64_t)1 << 25u)) >> 26u); /* z^2 in Q32.32 */
 }
 
-int32_t smfc_qbell(int32_t x, const int32_t *p, unsigned fp)
+smfc_q smfc_bell_q(smfc_q x, const smfc_q *p, unsigned fp)
 {
     const int64_t d = (int64_t)x - (int64_t)p[0];
     const uint32_t ad = (uint32_t)(d < 0 ? -d : d); /* < 2^32 */
@@ -50,50 +53,50 @@ int32_t smfc_qbell(int32_t x, const int32_t *p, unsigned fp)
         return SMFC_Q30_ONE; /* pow(0, 2b) = 0 */
     }
     /* log2 |(x - c) / a| = log2 |x - c|_raw + (log2(1/a) - fx), the offset Q32.32 exact */
-    l = (int64_t)smfc_q_log2u(ad) + (int64_t)p[1] * ((int64_t)1 << 32) + (int64_t)(uint32_t)p[2];
+    l = (int64_t)smfc_log2u_q(ad) + (int64_t)p[1] * ((int64_t)1 << 32) + (int64_t)(uint32_t)p[2];
     /* 1 / (1 + 2^t), t = 2b log2 |(x - c) / a| (|t| > 40: the grade is 0 or 1 to 2^-40) */
-    return smfc_q_logistic2(smfc_q_mul_log2(l, (uint32_t)p[3], fp, (int64_t)40 << 32));
+    return smfc_logistic2_q(smfc_mul_log2_q(l, (uint32_t)p[3], fp, (int64_t)40 << 32));
 }
 
-int32_t smfc_qtri(int32_t x, int32_t c, int32_t k, unsigned sh)
+smfc_q smfc_tri_q(smfc_q x, smfc_q c, smfc_q k, unsigned sh)
 {
-    const int64_t d = smfc_qdiff(x, c);
-    const int64_t u = smfc_q_round_shr((d < 0 ? -d : d) * (int64_t)k, sh);
-    return u >= (int64_t)SMFC_Q30_ONE ? 0 : (int32_t)((int64_t)SMFC_Q30_ONE - u);
+    const int64_t d = diff(x, c);
+    const int64_t u = smfc_round_shr_q((d < 0 ? -d : d) * (int64_t)k, sh);
+    return u >= (int64_t)SMFC_Q30_ONE ? 0 : (smfc_q)((int64_t)SMFC_Q30_ONE - u);
 }
 
-int32_t smfc_qmf_eval(const smfc_qmf *mf, int32_t x)
+smfc_q smfc_mf_eval_q(const smfc_mf_q *mf, smfc_q x)
 {
-    const int32_t *p = mf->p;
+    const smfc_q *p = mf->p;
     switch (mf->kind) {
-    case SMFC_QMF_TRAP: {
-        const int64_t u = smfc_qramp(x, p[0], p[2], mf->sh[0]);
-        const int64_t v = smfc_q_round_shr(smfc_qdiff(p[1], x) * (int64_t)p[3], mf->sh[1]);
-        return (int32_t)smfc_qclip01(u < v ? u : v);
+    case SMFC_MF_TRAP: {
+        const int64_t u = ramp(x, p[0], p[2], mf->sh[0]);
+        const int64_t v = smfc_round_shr_q(diff(p[1], x) * (int64_t)p[3], mf->sh[1]);
+        return (smfc_q)clip01(u < v ? u : v);
     }
-    case SMFC_QMF_LSHOULDER:
-        return (int32_t)smfc_qclip01(smfc_q_round_shr(smfc_qdiff(p[0], x) * (int64_t)p[1],
+    case SMFC_MF_LSHOULDER:
+        return (smfc_q)clip01(smfc_round_shr_q(diff(p[0], x) * (int64_t)p[1],
                                                       mf->sh[0]));
-    case SMFC_QMF_RSHOULDER:
-        return (int32_t)smfc_qclip01(smfc_qramp(x, p[0], p[1], mf->sh[0]));
-    case SMFC_QMF_GAUSS:
-        return smfc_qgauss(x, p[0], p[1], mf->sh[0]);
-    case SMFC_QMF_BELL:
-        return smfc_qbell(x, p, mf->sh[0]);
-    case SMFC_QMF_SIGMOID: {
+    case SMFC_MF_RSHOULDER:
+        return (smfc_q)clip01(ramp(x, p[0], p[1], mf->sh[0]));
+    case SMFC_MF_GAUSS:
+        return smfc_gauss_q(x, p[0], p[1], mf->sh[0]);
+    case SMFC_MF_BELL:
+        return smfc_bell_q(x, p, mf->sh[0]);
+    case SMFC_MF_SIGMOID: {
         const int64_t lim = (int64_t)40 << 32;
-        int64_t t = smfc_q_round_shr(((int64_t)x - (int64_t)p[0]) * (int64_t)p[1], mf->sh[0]);
+        int64_t t = smfc_round_shr_q(((int64_t)x - (int64_t)p[0]) * (int64_t)p[1], mf->sh[0]);
         t = t > lim ? lim : (t < -lim ? -lim : t);
-        return smfc_q_logistic2(-t);
+        return smfc_logistic2_q(-t);
     }
     default:
         return 0;
     }
 }
 
-unsigned smfc_qt1_eval(const smfc_qt1_system *fs, const int32_t *x, int32_t *y)
+unsigned smfc_t1_wavg_q(const smfc_t1_system_q *fs, const smfc_q *x, smfc_q *y)
 {
-    int32_t grades[SMFC_MAX_INPUTS][SMFC_MAX_MFS_PER_INPUT];
+    smfc_q grades[SMFC_MAX_INPUTS][SMFC_MAX_MFS_PER_INPUT];
     int64_t num = 0;
     int64_t den = 0;
     unsigned j;
@@ -104,14 +107,14 @@ unsigned smfc_qt1_eval(const smfc_qt1_system *fs, const int32_t *x, int32_t *y)
         return SMFC_FLAG_NO_FIRE;
     }
     for (j = 0u; j < fs->n_inputs; ++j) {
-        const smfc_qt1_input *in = &fs->inputs[j];
+        const smfc_t1_input_q *in = &fs->inputs[j];
         unsigned k;
         if (in->n_mfs > SMFC_MAX_MFS_PER_INPUT) {
             *y = fs->no_fire;
             return SMFC_FLAG_NO_FIRE;
         }
         for (k = 0u; k < in->n_mfs; ++k) {
-            grades[j][k] = smfc_qmf_eval(&in->mfs[k], x[j]);
+            grades[j][k] = smfc_mf_eval_q(&in->mfs[k], x[j]);
         }
     }
     for (r = 0u; r < fs->n_rules; ++r) {
@@ -120,7 +123,7 @@ unsigned smfc_qt1_eval(const smfc_qt1_system *fs, const int32_t *x, int32_t *y)
         for (j = 0u; j < fs->n_inputs; ++j) {
             if (ante[j] >= 0) {
                 const uint32_t g = (uint32_t)grades[j][(unsigned)ante[j]];
-                if (fs->tnorm == SMFC_QTNORM_MIN) {
+                if (fs->tnorm == SMFC_TNORM_MIN) {
                     f = g < f ? g : f;
                 } else {
                     f = (uint32_t)(((uint64_t)f * g + 0x20000000u) >> 30u);
@@ -142,7 +145,97 @@ unsigned smfc_qt1_eval(const smfc_qt1_system *fs, const int32_t *x, int32_t *y)
         if (2u * (un % ud) >= ud) {
             ++q;
         }
-        *y = num < 0 ? -(int32_t)q : (int32_t)q;
+        *y = num < 0 ? -(smfc_q)q : (smfc_q)q;
     }
+    return 0u;
+}
+
+/* firing of one rule (Q2.30): t-norm of its antecedent grades, grades[offset[j] + mf index] */
+static smfc_q firing(const signed char *ante, unsigned n_inputs, const unsigned *offset,
+                     const smfc_q *grades, smfc_tnorm tnorm)
+{
+    uint32_t f = (uint32_t)SMFC_Q30_ONE;
+    unsigned j;
+    for (j = 0u; j < n_inputs; ++j) {
+        if (ante[j] >= 0) {
+            const uint32_t g = (uint32_t)grades[offset[j] + (unsigned)ante[j]];
+            if (tnorm == SMFC_TNORM_MIN) {
+                f = g < f ? g : f;
+            } else {
+                f = (uint32_t)(((uint64_t)f * g + 0x20000000u) >> 30u);
+            }
+        }
+    }
+    return (smfc_q)f;
+}
+
+/* num / den rounded to nearest, ties away from zero, den > 0, |result| < 2^31 */
+static smfc_q ratio(int64_t num, int64_t den)
+{
+    const uint64_t un = num < 0 ? (uint64_t)(-num) : (uint64_t)num;
+    const uint64_t ud = (uint64_t)den;
+    uint64_t q = un / ud;
+    if (2u * (un % ud) >= ud) {
+        ++q;
+    }
+    if (q > (uint64_t)INT32_MAX) {
+        q = (uint64_t)INT32_MAX;
+    }
+    return num < 0 ? -(smfc_q)q : (smfc_q)q;
+}
+
+unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const smfc_q *x,
+                       smfc_q *f, smfc_q *y)
+{
+    smfc_q grades[SMFC_MAX_INPUTS * SMFC_MAX_MFS_PER_INPUT];
+    unsigned offset[SMFC_MAX_INPUTS];
+    int64_t num = 0;
+    int64_t den = 0;
+    unsigned j;
+    unsigned r;
+    unsigned n = 0u;
+
+    if (fs->n_inputs > SMFC_MAX_INPUTS) {
+        *y = fs->no_fire;
+        return SMFC_FLAG_NO_FIRE;
+    }
+    for (j = 0u; j < fs->n_inputs; ++j) {
+        const smfc_t1_input_q *in = &fs->inputs[j];
+        unsigned k;
+        if (in->n_mfs > SMFC_MAX_MFS_PER_INPUT) {
+            *y = fs->no_fire;
+            return SMFC_FLAG_NO_FIRE;
+        }
+        offset[j] = n;
+        for (k = 0u; k < in->n_mfs; ++k) {
+            grades[n++] = smfc_mf_eval_q(&in->mfs[k], x[j]);
+        }
+    }
+    for (r = 0u; r < fs->n_rules; ++r) {
+        smfc_q yr;
+        const smfc_q fr = firing(&fs->antecedents[r * fs->n_inputs], fs->n_inputs, offset,
+                                 grades, fs->tnorm);
+        if (tsk != NULL) { /* first-order TSK: y_r = c0 + sum_j a_j x_j */
+            const smfc_q *row = &tsk->rows[r * (fs->n_inputs + 1u)];
+            int64_t acc = (int64_t)row[0] * ((int64_t)1 << SMFC_TSK_GUARD_Q);
+            for (j = 0u; j < fs->n_inputs; ++j) {
+                acc += smfc_round_shr_q((int64_t)row[1u + j] * x[j], tsk->sh[j]);
+            }
+            yr = smfc_narrow_q(smfc_round_shr_q(acc, SMFC_TSK_GUARD_Q));
+            yr = yr > tsk->lim ? tsk->lim : (yr < -tsk->lim ? -tsk->lim : yr);
+        } else {
+            yr = fs->consequents[r];
+        }
+        if (f != NULL) {
+            f[r] = fr;
+        }
+        num += (int64_t)fr * (int64_t)yr;
+        den += (int64_t)fr;
+    }
+    if (!(den > 0)) {
+        *y = fs->no_fire;
+        return SMFC_FLAG_NO_FIRE;
+    }
+    *y = ratio(num, den);
     return 0u;
 }

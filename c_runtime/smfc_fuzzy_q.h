@@ -1,7 +1,7 @@
 /*
  * smfc_fuzzy_q.h -- fixed-point type-1 membership functions and weighted-average fuzzy systems
- * (numeric "q16.16"; the float engine is smfc_fuzzy.h). Same formulas, same rule order and the
- * same no_fire policy as smfc_fmi/reference/fuzzy.py, in integers:
+ * (numeric "q16.16"; the float engine is smfc_fuzzy.h, same API shape). Same formulas, same
+ * rule order and the same no_fire policy as smfc_fmi/reference/fuzzy.py, in integers:
  *
  *  - an input arrives in its system input's format (fx fraction bits, chosen by
  *    smfc_fmi/codegen/numeric.py to cover the variable's range and every MF breakpoint);
@@ -11,7 +11,8 @@
  *  - sum(f) == 0 (every firing rounded to 0, e.g. far out in the Gaussian tails, which happens
  *    long before it does in float64: exp(-w) < 2^-31) gives no_fire and SMFC_FLAG_NO_FIRE.
  *
- * Coefficients (p[], sh[]) are computed by the generator from the plan's MF coefficients:
+ * Coefficients (p[], sh[]) are computed by the generator from the plan's MF coefficients
+ * (kinds: smfc_enums.h; the interval type-2 kinds: smfc_fzx_q.h):
  *   TRAP      p = a, d, ka, kd: clip01(min((x-a) ka >> sh0, (d-x) kd >> sh1))
  *   LSHOULDER p = b, k:         clip01((b-x) k >> sh0)
  *   RSHOULDER p = a, k:         clip01((x-a) k >> sh0)
@@ -20,7 +21,7 @@
  *   SIGMOID   p = m, a:         t = (x-m) a >> sh0 (Q32.32, a = a log2 e), 1 / (1 + 2^-t)
  *   BELL      p = c, C_hi, C_lo, 2b (sh0 = fraction bits of 2b), C = C_hi 2^32 + (uint32)C_lo
  *             = (log2(1/a) - fx) 2^32: l = log2|x-c|_raw + C (= log2 |(x-c)/a|, Q32.32,
- *             smfc_q_log2u), t = 2b l, grade = 1 / (1 + 2^t) by smfc_q_logistic2 (no
+ *             smfc_log2u_q), t = 2b l, grade = 1 / (1 + 2^t) by smfc_logistic2_q (no
  *             division); x = c gives 1 (pow(0, 2b) = 0)
  * Differences x - a are exact in 64 bits; for the linear ramps they are clamped to
  * +-(2^31 - 1) before the multiply (the grade is already clipped there: the input format
@@ -30,68 +31,91 @@
  * LSB, the breakpoints being rounded to the input's grid like the input itself; the Bell:
  * <= 2 + 2b/8 LSB plus the slope term (log2 to 1.06 LSB of Q32.32, times 2b, through the
  * logistic's slope <= ln2/4).
+ *
+ * First-order TSK row i (smfc_tsk_q): y_i = c0_i + sum_j a_ij x_j with c0 in the output format
+ * (f_y) and a_ij raw with fraction bits chosen per input j so that (a_ij x_j) >> sh[j] lands
+ * in f_y + SMFC_TSK_GUARD_Q fraction bits; y_i is rounded once to f_y and saturated.
  */
 #ifndef SMFC_FUZZY_Q_H
 #define SMFC_FUZZY_Q_H
 
+#include <stddef.h>
+#include <stdint.h>
+
+#include "smfc_fix.h"
 #include "smfc_runtime.h"
 
-#ifndef SMFC_MAX_INPUTS
-#define SMFC_MAX_INPUTS 4 /* inputs of one fuzzy system */
-#endif
-#ifndef SMFC_MAX_MFS_PER_INPUT
-#define SMFC_MAX_MFS_PER_INPUT 16 /* membership functions of one input */
+#ifdef __cplusplus
+extern "C" {
 #endif
 
-typedef enum {
-    SMFC_QMF_TRAP = 0,
-    SMFC_QMF_LSHOULDER = 1,
-    SMFC_QMF_RSHOULDER = 2,
-    SMFC_QMF_GAUSS = 3,
-    SMFC_QMF_BELL = 4,
-    SMFC_QMF_SIGMOID = 5,
-    /* interval type-2 (smfc_fzx_q.h: smfc_qit2_mf_eval gives [lower, upper]) */
-    SMFC_QMF_IT2_GMEAN = 8,   /* p = m1, m2, mid, s: Gaussian with uncertain mean */
-    SMFC_QMF_IT2_GSIGMA = 9,  /* p = m, s_lo, s_hi (sh0, sh1): uncertain spread */
-    SMFC_QMF_IT2_TWIDTH = 10, /* p = c, k_lo, k_hi (sh0, sh1): 1 - |x-c| k, uncertain width */
-    SMFC_QMF_IT2_TCENTRE = 11, /* p = c1, c2, mid, k: triangle with uncertain centre */
-    SMFC_QMF_IT2_ELLIP = 12    /* p = c, d, a1, a2 (sh0, sh1): elliptic, a1 upper, a2 lower */
-} smfc_qmf_kind;
+/* guard bits of the first-order TSK rule outputs (see above) */
+#define SMFC_TSK_GUARD_Q 8u
 
+/* One membership function of any kind (type-1 or interval type-2): coefficients p[] and
+ * shifts sh[] as listed above and in smfc_fzx_q.h. Table initialiser:
+ * { kind, { p0, p1, p2, p3 }, { sh0, sh1 } } */
 typedef struct {
-    smfc_qmf_kind kind;
-    int32_t p[4];
+    smfc_mf_kind kind;
+    smfc_q p[4];
     uint8_t sh[2];
-} smfc_qmf;
+} smfc_mf_q;
 
+/* the membership functions of one input variable: { mfs, n_mfs } */
 typedef struct {
-    const smfc_qmf *mfs;
+    const smfc_mf_q *mfs;
     unsigned n_mfs;
-} smfc_qt1_input;
+} smfc_t1_input_q;
 
-typedef enum { SMFC_QTNORM_PROD = 0, SMFC_QTNORM_MIN = 1 } smfc_qtnorm;
-
+/* Table initialiser: { n_inputs, inputs, n_rules, antecedents, consequents, tnorm, no_fire } */
 typedef struct {
     unsigned n_inputs;
-    const smfc_qt1_input *inputs;
+    const smfc_t1_input_q *inputs;
     unsigned n_rules;
     const signed char *antecedents; /* n_rules x n_inputs, MF index, -1 = any */
-    const int32_t *consequents;     /* in the system's output format */
-    smfc_qtnorm tnorm;
-    int32_t no_fire;                /* in the output format */
-} smfc_qt1_system;
+    const smfc_q *consequents;      /* in the system's output format */
+    smfc_tnorm tnorm;
+    smfc_q no_fire;                 /* in the output format */
+} smfc_t1_system_q;
+
+/* first-order TSK consequents of a type-1 system: { rows, sh, lim } */
+typedef struct {
+    const smfc_q *rows;  /* n_rules x (n_inputs + 1): c0 (f_y), a_1 .. a_p */
+    const uint8_t *sh;   /* n_inputs shifts of a_j x_j to f_y + SMFC_TSK_GUARD_Q */
+    smfc_q lim;          /* |y_i| <= lim (the generator's bound: keeps sum(f y_i) exact) */
+} smfc_tsk_q;
 
 /* 2^-(z^2) = exp(-(x-m)^2 k) in Q2.30 with z = |x - m| s >> sh (Q3.29), s = sqrt(k log2 e) */
-int32_t smfc_qgauss(int32_t x, int32_t m, int32_t s, unsigned sh);
+smfc_q smfc_gauss_q(smfc_q x, smfc_q m, smfc_q s, unsigned sh);
 /* 1 / (1 + |(x - c) / a|^(2b)) in Q2.30, p = c, C_hi, C_lo, 2b (fp fraction bits), see above */
-int32_t smfc_qbell(int32_t x, const int32_t *p, unsigned fp);
+smfc_q smfc_bell_q(smfc_q x, const smfc_q *p, unsigned fp);
 /* max(0, 1 - |x - c| k) in Q2.30, (|x - c| k) >> sh in Q2.30 */
-int32_t smfc_qtri(int32_t x, int32_t c, int32_t k, unsigned sh);
+smfc_q smfc_tri_q(smfc_q x, smfc_q c, smfc_q k, unsigned sh);
 
 /* grade (Q2.30) of x (the input's format) in one type-1 MF; 0 for an unknown kind */
-int32_t smfc_qmf_eval(const smfc_qmf *mf, int32_t x);
+smfc_q smfc_mf_eval_q(const smfc_mf_q *mf, smfc_q x);
 
-/* evaluate fs at x[] into *y (output format); 0 or SMFC_FLAG_NO_FIRE */
-unsigned smfc_qt1_eval(const smfc_qt1_system *fs, const int32_t *x, int32_t *y);
+/* the two loops behind smfc_t1_eval_q (call smfc_t1_eval_q): the plain weighted average of the
+ * singletons, and the one with first-order rows (tsk may be NULL) and firings (f may be NULL) */
+unsigned smfc_t1_wavg_q(const smfc_t1_system_q *fs, const smfc_q *x, smfc_q *y);
+unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const smfc_q *x,
+                       smfc_q *f, smfc_q *y);
+
+/*
+ * Evaluate fs at x[] (each in its input's format) into *y (output format): y = sum(f_i y_i) /
+ * sum(f_i) (3.20) with the rule outputs of tsk (first-order) when tsk is not NULL, else the
+ * singletons fs->consequents; the firings (Q2.30) go to f[n_rules] when f is not NULL.
+ * Returns 0, or SMFC_FLAG_NO_FIRE with y = no_fire when sum(f) == 0. (Inline: a call with
+ * tsk and f NULL compiles to smfc_t1_wavg_q, so a zero-order build links no TSK code.)
+ */
+SMFC_INLINE unsigned smfc_t1_eval_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk,
+                                    const smfc_q *x, smfc_q *f, smfc_q *y)
+{
+    return (tsk == NULL && f == NULL) ? smfc_t1_wavg_q(fs, x, y) : smfc_t1_tsk_q(fs, tsk, x, f, y);
+}
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* SMFC_FUZZY_Q_H */

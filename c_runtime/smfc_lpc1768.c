@@ -8,6 +8,9 @@
  * only starts user code when the words 0..7 of the vector table sum to 0; flash tools
  * (lpc21isp, OpenOCD, flash magic) write that checksum into entry 7 when programming.
  */
+#if defined(__clang__) || !defined(__GNUC__)
+#pragma STDC FP_CONTRACT OFF /* integer code; the pragma for uniformity (gcc ignores it) */
+#endif
 #include <stddef.h>
 #include <stdint.h>
 

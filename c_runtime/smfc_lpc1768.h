@@ -9,6 +9,10 @@
 
 #include <stdint.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define SMFC_REG(addr) (*(volatile uint32_t *)(addr))
 
 /* system control (ch. 3-4): flash accelerator, oscillator, PLL0, clock dividers, power */
@@ -51,5 +55,9 @@
 #define LPC_SYST_CSR   SMFC_REG(0xE000E010u)
 #define LPC_SYST_RVR   SMFC_REG(0xE000E014u)
 #define LPC_SYST_CVR   SMFC_REG(0xE000E018u)
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* SMFC_LPC1768_H */

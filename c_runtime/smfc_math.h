@@ -7,72 +7,79 @@
  * libm is never called by a float32 build.
  *
  * Accuracy against float64 math (asserted by tests/test_fixed_point.py on dense grids):
- *   smfc_expf   <= 1.5 ulp (Cody-Waite ln 2 reduction, degree-7 Taylor, 2^k by the exponent)
- *   smfc_sinf/cosf <= 2 ulp for |x| <= 200 (3-part Cody-Waite pi/2 reduction, degree 9/10
- *               Taylor on [-pi/4, pi/4]); larger |x| lose accuracy gradually (the reduction
- *               products are no longer exact) but stay deterministic; |x| >= 4.6e18 gives NaN
- *   smfc_tanhf  <= 3 ulp (odd Taylor polynomial below 0.25, (1 - e^-2x) / (1 + e^-2x) above)
- *   smfc_sqrtf  correctly rounded (integer square root of the mantissa): equals IEEE sqrt
- *   smfc_powf   x >= 0 only (Bell MFs): 2^(y log2 x), <= 2^-17 relative (log2 rounding
- *               scaled by |y log2 x|)
- * Header-only (static inline) so that the file list of a build does not change.
+ *   smfc_exp_f32   <= 1.5 ulp (Cody-Waite ln 2 reduction, degree-7 Taylor, 2^k by the exponent)
+ *   smfc_sin_f32, smfc_cos_f32  <= 2 ulp for |x| <= 200 (3-part Cody-Waite pi/2 reduction,
+ *                  degree 9/10 Taylor on [-pi/4, pi/4]); larger |x| lose accuracy gradually
+ *                  (the reduction products are no longer exact) but stay deterministic;
+ *                  |x| >= 4.6e18 gives NaN
+ *   smfc_tanh_f32  <= 3 ulp (odd Taylor polynomial below 0.25, (1 - e^-2x) / (1 + e^-2x) above)
+ *   smfc_sqrt_f32  correctly rounded (integer square root of the mantissa): equals IEEE sqrt
+ *   smfc_pow_f32   x >= 0 only (Bell MFs): 2^(y log2 x), <= 2^-17 relative (log2 rounding
+ *                  scaled by |y log2 x|)
+ * Header-only (static inline) so that the file list of a build does not change. The _f32
+ * suffix: these work on float in any configuration (smfc_runtime.h's naming rule); float32
+ * builds reach them through the smfc_<fn>_f wrappers of smfc_runtime.h.
  */
 #ifndef SMFC_MATH_H
 #define SMFC_MATH_H
 
 #include <stdint.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef union {
     float f;
     uint32_t u;
-} smfc_f32bits;
+} smfc_pun_f32;
 
-static inline float smfc_f32_from_bits(uint32_t u)
+static inline float smfc_from_bits_f32(uint32_t u)
 {
-    smfc_f32bits b;
+    smfc_pun_f32 b;
     b.u = u;
     return b.f;
 }
 
-static inline uint32_t smfc_f32_bits(float f)
+static inline uint32_t smfc_bits_f32(float f)
 {
-    smfc_f32bits b;
+    smfc_pun_f32 b;
     b.f = f;
     return b.u;
 }
 
 /* 1 if x is neither NaN nor infinite (exponent field not all ones) */
-static inline int smfc_isfinitef(float x)
+static inline int smfc_isfinite_f32(float x)
 {
-    return (smfc_f32_bits(x) & 0x7F800000u) != 0x7F800000u ? 1 : 0;
+    return (smfc_bits_f32(x) & 0x7F800000u) != 0x7F800000u ? 1 : 0;
 }
 
 /* x rounded to the nearest integer (ties away from zero), |x| < 2^62 */
-static inline int64_t smfc_nearestf(float x)
+static inline int64_t smfc_nearest_f32(float x)
 {
     return x >= 0.0f ? (int64_t)(x + 0.5f) : -(int64_t)(0.5f - x);
 }
 
 /* 2^k as a float for -126 <= k <= 127 */
-static inline float smfc_pow2f(int32_t k)
+static inline float smfc_pow2_f32(int32_t k)
 {
-    return smfc_f32_from_bits((uint32_t)(k + 127) << 23);
+    return smfc_from_bits_f32((uint32_t)(k + 127) << 23);
 }
 
 /* p * 2^k for any k (p in [0.5, 2]) */
-static inline float smfc_ldexpf(float p, int32_t k)
+static inline float smfc_ldexp_f32(float p, int32_t k)
 {
     if (k > 127) {
-        return p * smfc_pow2f(127) * smfc_pow2f(k - 127);
+        return p * smfc_pow2_f32(127) * smfc_pow2_f32(k - 127);
     }
     if (k < -126) {
-        return p * smfc_pow2f(k + 64) * smfc_pow2f(-64);
+        return p * smfc_pow2_f32(k + 64) * smfc_pow2_f32(-64);
     }
-    return p * smfc_pow2f(k);
+    return p * smfc_pow2_f32(k);
 }
 
 /* e^r for |r| <= 0.35: degree-7 Taylor polynomial (truncation < 5e-9 relative) */
-static inline float smfc_expf_poly(float r)
+static inline float smfc_exp_poly_f32(float r)
 {
     float p = 1.98412698e-4f;     /* 1/5040 */
     p = 1.38888889e-3f + r * p;   /* 1/720 */
@@ -84,7 +91,7 @@ static inline float smfc_expf_poly(float r)
     return 1.0f + r * p;
 }
 
-static inline float smfc_expf(float x)
+static inline float smfc_exp_f32(float x)
 {
     int64_t k;
     float kf;
@@ -93,20 +100,20 @@ static inline float smfc_expf(float x)
         return x;
     }
     if (x > 88.7228393f) {
-        return smfc_f32_from_bits(0x7F800000u); /* +inf */
+        return smfc_from_bits_f32(0x7F800000u); /* +inf */
     }
     if (x < -103.972084f) {
         return 0.0f;
     }
-    k = smfc_nearestf(x * 1.44269504f);
+    k = smfc_nearest_f32(x * 1.44269504f);
     kf = (float)k;
     /* ln 2 = 0.693145751953125 (16 bits, k * hi exact) + 1.42860677e-6 */
     r = (x - kf * 0.693145751953125f) - kf * 1.42860677e-6f;
-    return smfc_ldexpf(smfc_expf_poly(r), (int32_t)k);
+    return smfc_ldexp_f32(smfc_exp_poly_f32(r), (int32_t)k);
 }
 
 /* sin r and cos r for |r| <= pi/4 (Taylor, truncation < 3e-9 / 1.1e-10) */
-static inline float smfc_sinf_poly(float r)
+static inline float smfc_sin_poly_f32(float r)
 {
     const float z = r * r;
     float p = 2.75573192e-6f;        /* 1/9! */
@@ -116,7 +123,7 @@ static inline float smfc_sinf_poly(float r)
     return r + (r * z) * p;
 }
 
-static inline float smfc_cosf_poly(float r)
+static inline float smfc_cos_poly_f32(float r)
 {
     const float z = r * r;
     float p = -2.75573192e-7f;       /* -1/10! */
@@ -128,37 +135,37 @@ static inline float smfc_cosf_poly(float r)
 }
 
 /* sin (shift = 0) or cos (shift = 1) of x: x = k pi/2 + r, quadrant (k + shift) mod 4 */
-static inline float smfc_sincosf(float x, uint32_t shift)
+static inline float smfc_sincos_f32(float x, uint32_t shift)
 {
     int64_t k;
     float kf;
     float r;
     uint32_t q;
-    if (!smfc_isfinitef(x) || !(x < 4.6e18f && x > -4.6e18f)) {
-        return smfc_f32_from_bits(0x7FC00000u); /* NaN */
+    if (!smfc_isfinite_f32(x) || !(x < 4.6e18f && x > -4.6e18f)) {
+        return smfc_from_bits_f32(0x7FC00000u); /* NaN */
     }
-    k = smfc_nearestf(x * 0.636619772f);
+    k = smfc_nearest_f32(x * 0.636619772f);
     kf = (float)k;
     /* pi/2 in three parts of <= 17 significant bits (fdlibm's pio2_1, pio2_2, pio2_3) */
     r = ((x - kf * 1.57078552e+00f) - kf * 1.08042732e-05f) - kf * 6.07709438e-11f;
     q = ((uint32_t)((uint64_t)k & 3u) + shift) & 3u;
     switch (q) {
     case 0u:
-        return smfc_sinf_poly(r);
+        return smfc_sin_poly_f32(r);
     case 1u:
-        return smfc_cosf_poly(r);
+        return smfc_cos_poly_f32(r);
     case 2u:
-        return -smfc_sinf_poly(r);
+        return -smfc_sin_poly_f32(r);
     default:
-        return -smfc_cosf_poly(r);
+        return -smfc_cos_poly_f32(r);
     }
 }
 
-static inline float smfc_sinf(float x) { return smfc_sincosf(x, 0u); }
+static inline float smfc_sin_f32(float x) { return smfc_sincos_f32(x, 0u); }
 
-static inline float smfc_cosf(float x) { return smfc_sincosf(x, 1u); }
+static inline float smfc_cos_f32(float x) { return smfc_sincos_f32(x, 1u); }
 
-static inline float smfc_tanhf(float x)
+static inline float smfc_tanh_f32(float x)
 {
     const float a = x < 0.0f ? -x : x;
     float y;
@@ -177,14 +184,14 @@ static inline float smfc_tanhf(float x)
         p = -3.33333333e-1f + z * p;
         y = a + (a * z) * p;
     } else {
-        const float t = smfc_expf(-2.0f * a);
+        const float t = smfc_exp_f32(-2.0f * a);
         y = (1.0f - t) / (1.0f + t);
     }
     return x < 0.0f ? -y : y;
 }
 
 /* floor(sqrt(m)) for m < 2^50 */
-static inline uint64_t smfc_isqrt50(uint64_t m)
+static inline uint64_t smfc_isqrt50_f32(uint64_t m)
 {
     uint64_t res = 0u;
     uint64_t bit = (uint64_t)1 << 50u;
@@ -204,9 +211,9 @@ static inline uint64_t smfc_isqrt50(uint64_t m)
 }
 
 /* correctly rounded sqrt (round to nearest), NaN for x < 0 */
-static inline float smfc_sqrtf(float x)
+static inline float smfc_sqrt_f32(float x)
 {
-    const uint32_t u = smfc_f32_bits(x);
+    const uint32_t u = smfc_bits_f32(x);
     int32_t e = (int32_t)((u >> 23) & 0xFFu);
     uint64_t m = (uint64_t)(u & 0x7FFFFFu);
     uint64_t s;
@@ -215,7 +222,7 @@ static inline float smfc_sqrtf(float x)
         return x; /* NaN, +-0, +inf */
     }
     if (x < 0.0f) {
-        return smfc_f32_from_bits(0x7FC00000u);
+        return smfc_from_bits_f32(0x7FC00000u);
     }
     if (e == 0) { /* subnormal: normalise */
         e = 1;
@@ -231,15 +238,15 @@ static inline float smfc_sqrtf(float x)
         m <<= 1;
         --e;
     }
-    s = smfc_isqrt50(m << 25); /* in [2^24, 2^25) */
+    s = smfc_isqrt50_f32(m << 25); /* in [2^24, 2^25) */
     q = (s >> 1) + (s & 1u);   /* 24 bits, rounded (no ties: m 2^25 is never an odd square) */
-    return smfc_f32_from_bits((uint32_t)((uint64_t)(e / 2 + 127) << 23) + (uint32_t)(q - 0x800000u));
+    return smfc_from_bits_f32((uint32_t)((uint64_t)(e / 2 + 127) << 23) + (uint32_t)(q - 0x800000u));
 }
 
 /* log2 x for finite x > 0: x = m 2^e, m in [sqrt(1/2), sqrt(2)), atanh series in s */
-static inline float smfc_log2f(float x)
+static inline float smfc_log2_f32(float x)
 {
-    uint32_t u = smfc_f32_bits(x);
+    uint32_t u = smfc_bits_f32(x);
     int32_t e;
     float m;
     float s;
@@ -247,12 +254,12 @@ static inline float smfc_log2f(float x)
     float p;
     if ((u & 0x7F800000u) == 0u) { /* subnormal */
         x = x * 16777216.0f;
-        u = smfc_f32_bits(x);
+        u = smfc_bits_f32(x);
         e = (int32_t)((u >> 23) & 0xFFu) - 127 - 24;
     } else {
         e = (int32_t)((u >> 23) & 0xFFu) - 127;
     }
-    m = smfc_f32_from_bits((u & 0x7FFFFFu) | 0x3F800000u);
+    m = smfc_from_bits_f32((u & 0x7FFFFFu) | 0x3F800000u);
     if (m > 1.41421356f) {
         m = 0.5f * m;
         ++e;
@@ -268,7 +275,7 @@ static inline float smfc_log2f(float x)
 }
 
 /* x^y for x >= 0 (NaN for x < 0 unless y is 0), y finite */
-static inline float smfc_powf(float x, float y)
+static inline float smfc_pow_f32(float x, float y)
 {
     float t;
     int64_t k;
@@ -277,24 +284,28 @@ static inline float smfc_powf(float x, float y)
         return 1.0f;
     }
     if (x != x || y != y || x < 0.0f) {
-        return smfc_f32_from_bits(0x7FC00000u);
+        return smfc_from_bits_f32(0x7FC00000u);
     }
     if (x == 0.0f) {
-        return y > 0.0f ? 0.0f : smfc_f32_from_bits(0x7F800000u);
+        return y > 0.0f ? 0.0f : smfc_from_bits_f32(0x7F800000u);
     }
-    if (!smfc_isfinitef(x)) {
+    if (!smfc_isfinite_f32(x)) {
         return y > 0.0f ? x : 0.0f;
     }
-    t = y * smfc_log2f(x);
+    t = y * smfc_log2_f32(x);
     if (t > 128.0f) {
-        return smfc_f32_from_bits(0x7F800000u);
+        return smfc_from_bits_f32(0x7F800000u);
     }
     if (t < -150.0f) {
         return 0.0f;
     }
-    k = smfc_nearestf(t);
+    k = smfc_nearest_f32(t);
     f = t - (float)k; /* exact, |f| <= 1/2 */
-    return smfc_ldexpf(smfc_expf_poly(f * 0.693147181f), (int32_t)k);
+    return smfc_ldexp_f32(smfc_exp_poly_f32(f * 0.693147181f), (int32_t)k);
 }
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* SMFC_MATH_H */

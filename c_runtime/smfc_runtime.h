@@ -1,18 +1,56 @@
 /*
- * smfc_runtime.h -- numeric type, status flags and scalar helpers of smfc_fmi generated C.
+ * smfc_runtime.h -- numeric types, version, limits and scalar helpers of the smfc_fmi runtime.
  *
- * The numeric is chosen by the generated smfc_config.h, which defines exactly one of
+ * Names (one rule for every external name of c_runtime/): smfc_<what>_<arithmetic>, macros in
+ * upper case, where the last part names the numbers a function or type works on:
+ *   _f    smfc_real, the float type chosen by smfc_config.h (double or float);
+ *   _q    smfc_q, a raw fixed-point value (int32_t; its fraction bits are known to the caller);
+ *   _f32  float whatever the configuration (smfc_math.h: the float32 implementations that the
+ *         _f wrappers use in float32 builds);
+ *   none  numeric-neutral: the enumerations of smfc_enums.h, the step flags, the reducer return
+ *         codes, SMFC_TR_WORK, the limits below and the two value types themselves.
+ * Constants and literals named after a value type carry the type's name instead: SMFC_R(x) (a
+ * smfc_real literal), SMFC_Q_MAX, SMFC_Q_MIN, SMFC_Q30_ONE (smfc_fix.h). File-local (static)
+ * helpers of the .c files have short names without the smfc_ prefix.
+ *
+ * The arithmetic is chosen by the generated smfc_config.h, which defines exactly one of
  * SMFC_NUMERIC_FLOAT64 / SMFC_NUMERIC_FLOAT32 / SMFC_NUMERIC_FIXED as 1. Float64 uses the C
  * library (so it matches the float64 reference, which calls the same libm, bit for bit);
- * float32 uses smfc_math.h (bit-exact across targets); fixed point uses smfc_fix.h.
- * Every float helper mirrors the float64 reference model (smfc_fmi/reference/model.py) comparison for comparison, and every math
- * call goes through the smfc_<fn> wrappers below so a target can substitute its own
- * implementations. No globals, no allocation.
+ * float32 uses smfc_math.h (bit-exact across targets); fixed point uses smfc_fix.h, and then
+ * smfc_real is not defined (fixed-point code uses smfc_q only). Both arithmetics have the same
+ * API shape: smfc_mf_eval_f / smfc_mf_eval_q, smfc_t1_eval_f / _q, smfc_it2_eval_f / _q,
+ * smfc_tr_reduce_f / _q, ...
+ *
+ * Every float helper mirrors the float64 reference model (smfc_fmi/reference/model.py)
+ * comparison for comparison, and every math call goes through the smfc_<fn>_f wrappers below
+ * so a target can substitute its own implementations. No globals, no allocation.
+ *
+ * Floating-point contraction: every runtime and generated .c file starts with
+ * "#pragma STDC FP_CONTRACT OFF" (for the compilers that honour it, such as clang), and the
+ * documented build line is  cc -std=c99 -ffp-contract=off *.c -lm  (gcc ignores the pragma;
+ * without the flag gcc -std=gnu99 and clang -march=native would fuse a*b+c into an FMA on
+ * hosts that have one, and float32 results would no longer equal the target's bits).
+ *
+ * Generated code checks SMFC_RUNTIME_VERSION with #error: a runtime whose API changed bumps it.
  */
 #ifndef SMFC_RUNTIME_H
 #define SMFC_RUNTIME_H
 
+/* the version of this runtime's API (smfc_fmi/codegen/runtime_version.py RUNTIME_VERSION) */
+#define SMFC_RUNTIME_VERSION 1
+
 #include "smfc_config.h"
+#include "smfc_enums.h"
+
+#ifndef SMFC_MAX_INPUTS
+#define SMFC_MAX_INPUTS 4 /* inputs of one fuzzy system (the grade buffers' size) */
+#endif
+#ifndef SMFC_MAX_MFS_PER_INPUT
+#define SMFC_MAX_MFS_PER_INPUT 16 /* membership functions of one input */
+#endif
+#if SMFC_MAX_MFS_PER_INPUT > 127
+#error "SMFC_MAX_MFS_PER_INPUT must be <= 127 (antecedent indices are signed char)"
+#endif
 
 #if (defined(SMFC_NUMERIC_FLOAT64) + defined(SMFC_NUMERIC_FLOAT32) + defined(SMFC_NUMERIC_FIXED)) > 1
 #error "smfc_config.h defines more than one of SMFC_NUMERIC_FLOAT64, _FLOAT32, _FIXED"
@@ -21,82 +59,89 @@
 #error "SMFC_NUMERIC_FLOAT64 must be defined as 1"
 #endif
 #include <math.h>
-typedef double smfc_real;
-/** A real literal of the configured numeric: SMFC_R(1.0) is 1.0 or 1.0f. */
-#define SMFC_R(x) x
 #elif defined(SMFC_NUMERIC_FLOAT32)
 #if SMFC_NUMERIC_FLOAT32 != 1
 #error "SMFC_NUMERIC_FLOAT32 must be defined as 1"
 #endif
 #include <math.h>
 #include "smfc_math.h"
-typedef float smfc_real;
-#define SMFC_R(x) x##f
 #elif defined(SMFC_NUMERIC_FIXED)
 #if SMFC_NUMERIC_FIXED != 1
 #error "SMFC_NUMERIC_FIXED must be defined as 1"
 #endif
-/* fixed point: smfc_real is a raw Q value; its fraction bits are per signal (NAME.h) */
+/* fixed point: smfc_q (smfc_fix.h) is the value type; its fraction bits are per signal */
 #include "smfc_fix.h"
-typedef int32_t smfc_real;
 #else
 #error "smfc_config.h must define SMFC_NUMERIC_FLOAT64, SMFC_NUMERIC_FLOAT32 or SMFC_NUMERIC_FIXED"
 #endif
 
-/* status flags returned by every <name>_step (same values as smfc_fmi/plan.py FLAG_*) */
-#define SMFC_FLAG_NO_FIRE 1u   /* a fuzzy system had no firing rule and gave its no_fire value */
-#define SMFC_FLAG_NONFINITE 2u /* an output was NaN or infinite (fixed point: saturated) */
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(SMFC_NUMERIC_FLOAT64)
+/** The float type of the float runtime (_f functions). */
+typedef double smfc_real;
+/** A real literal of the configured float type: SMFC_R(1.0) is 1.0 or 1.0f. */
+#define SMFC_R(x) x
+#elif defined(SMFC_NUMERIC_FLOAT32)
+typedef float smfc_real;
+#define SMFC_R(x) x##f
+#endif
 
 #if !defined(SMFC_NUMERIC_FIXED)
 /* sign(x): 1, -1, or 0 at x = 0 (book 2.17); NaN gives 0 like the reference */
-static inline smfc_real smfc_sign(smfc_real x)
+static inline smfc_real smfc_sign_f(smfc_real x)
 {
     return x > SMFC_R(0.0) ? SMFC_R(1.0) : (x < SMFC_R(0.0) ? SMFC_R(-1.0) : SMFC_R(0.0));
 }
 
 /* sat(x) = clip(x, -1, 1) (book 2.37) */
-static inline smfc_real smfc_sat(smfc_real x)
+static inline smfc_real smfc_sat_f(smfc_real x)
 {
     return x > SMFC_R(1.0) ? SMFC_R(1.0) : (x < SMFC_R(-1.0) ? SMFC_R(-1.0) : x);
 }
 
-static inline smfc_real smfc_clip(smfc_real x, smfc_real lo, smfc_real hi)
+static inline smfc_real smfc_clip_f(smfc_real x, smfc_real lo, smfc_real hi)
 {
     return x < lo ? lo : (x > hi ? hi : x);
 }
 
-static inline smfc_real smfc_min(smfc_real a, smfc_real b) { return a < b ? a : b; }
+static inline smfc_real smfc_min_f(smfc_real a, smfc_real b) { return a < b ? a : b; }
 
-static inline smfc_real smfc_max(smfc_real a, smfc_real b) { return a > b ? a : b; }
+static inline smfc_real smfc_max_f(smfc_real a, smfc_real b) { return a > b ? a : b; }
 
 /* math wrappers: the single place that maps to the C library (or a target's own code) */
 #if defined(SMFC_NUMERIC_FLOAT64)
-static inline smfc_real smfc_fabs(smfc_real x) { return fabs(x); }
-static inline smfc_real smfc_sin(smfc_real x) { return sin(x); }
-static inline smfc_real smfc_cos(smfc_real x) { return cos(x); }
-static inline smfc_real smfc_exp(smfc_real x) { return exp(x); }
-static inline smfc_real smfc_tanh(smfc_real x) { return tanh(x); }
-static inline smfc_real smfc_sqrt(smfc_real x) { return sqrt(x); }
-static inline smfc_real smfc_pow(smfc_real x, smfc_real y) { return pow(x, y); }
+static inline smfc_real smfc_abs_f(smfc_real x) { return fabs(x); }
+static inline smfc_real smfc_sin_f(smfc_real x) { return sin(x); }
+static inline smfc_real smfc_cos_f(smfc_real x) { return cos(x); }
+static inline smfc_real smfc_exp_f(smfc_real x) { return exp(x); }
+static inline smfc_real smfc_tanh_f(smfc_real x) { return tanh(x); }
+static inline smfc_real smfc_sqrt_f(smfc_real x) { return sqrt(x); }
+static inline smfc_real smfc_pow_f(smfc_real x, smfc_real y) { return pow(x, y); }
+/* 1 if x is neither NaN nor infinite (type-generic C99 isfinite) */
+static inline int smfc_isfinite_f(smfc_real x) { return isfinite(x) ? 1 : 0; }
 #else
 /* float32: the generated code's own functions (smfc_math.h), never libm: newlib and glibc
  * differ in the last bit, and a float32 build must give the same bits on host and target */
-static inline smfc_real smfc_fabs(smfc_real x) { return smfc_f32_from_bits(smfc_f32_bits(x) & 0x7FFFFFFFu); }
-static inline smfc_real smfc_sin(smfc_real x) { return smfc_sinf(x); }
-static inline smfc_real smfc_cos(smfc_real x) { return smfc_cosf(x); }
-static inline smfc_real smfc_exp(smfc_real x) { return smfc_expf(x); }
-static inline smfc_real smfc_tanh(smfc_real x) { return smfc_tanhf(x); }
-static inline smfc_real smfc_sqrt(smfc_real x) { return smfc_sqrtf(x); }
-static inline smfc_real smfc_pow(smfc_real x, smfc_real y) { return smfc_powf(x, y); }
-#endif
-
-#if defined(SMFC_NUMERIC_FLOAT64)
-/* 1 if x is neither NaN nor infinite (type-generic C99 isfinite) */
-static inline int smfc_isfinite(smfc_real x) { return isfinite(x) ? 1 : 0; }
-#else
+static inline smfc_real smfc_abs_f(smfc_real x)
+{
+    return smfc_from_bits_f32(smfc_bits_f32(x) & 0x7FFFFFFFu);
+}
+static inline smfc_real smfc_sin_f(smfc_real x) { return smfc_sin_f32(x); }
+static inline smfc_real smfc_cos_f(smfc_real x) { return smfc_cos_f32(x); }
+static inline smfc_real smfc_exp_f(smfc_real x) { return smfc_exp_f32(x); }
+static inline smfc_real smfc_tanh_f(smfc_real x) { return smfc_tanh_f32(x); }
+static inline smfc_real smfc_sqrt_f(smfc_real x) { return smfc_sqrt_f32(x); }
+static inline smfc_real smfc_pow_f(smfc_real x, smfc_real y) { return smfc_pow_f32(x, y); }
 /* 1 if x is neither NaN nor infinite (bit test: no libm helper on the target) */
-static inline int smfc_isfinite(smfc_real x) { return smfc_isfinitef(x); }
+static inline int smfc_isfinite_f(smfc_real x) { return smfc_isfinite_f32(x); }
 #endif
 #endif /* !SMFC_NUMERIC_FIXED */
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* SMFC_RUNTIME_H */

@@ -23,6 +23,9 @@
  * Every loop is bounded by n (insertion sorts by n^2 / 2 moves). Then one pass per sum, as in
  * the reference (polish_k evaluates y(k) and both of its difference sums in one pass).
  */
+#if defined(__clang__) || !defined(__GNUC__)
+#pragma STDC FP_CONTRACT OFF /* no fused a*b+c (gcc ignores the pragma: -ffp-contract=off) */
+#endif
 #include "smfc_tr.h"
 
 /* running sums (ekm, sortfree) are recomputed once their denominator falls below this share of
@@ -40,24 +43,24 @@
 /* ---- the (x, rule) order and the sorts ---- */
 
 /* 1 if slot a sorts before slot b: a smaller x, or the same x and a smaller rule index */
-static int before(const smfc_tr_slot *a, const smfc_tr_slot *b)
+static int before(const smfc_tr_slot_f *a, const smfc_tr_slot_f *b)
 {
     return (a->x < b->x) || (!(b->x < a->x) && a->lam < b->lam);
 }
 
 /* `before` without branches (for the merge, whose outcomes are unpredictable) */
-static size_t before_bf(const smfc_tr_slot *a, const smfc_tr_slot *b)
+static size_t before_bf(const smfc_tr_slot_f *a, const smfc_tr_slot_f *b)
 {
     return (size_t)(a->x < b->x) | ((size_t)!(b->x < a->x) & (size_t)(a->lam < b->lam));
 }
 
 /* insertion sort of r[0..n) by `before` */
-static void insertion_sort(smfc_tr_slot *r, size_t n)
+static void insertion_sort(smfc_tr_slot_f *r, size_t n)
 {
     size_t i;
     for (i = 1u; i < n; i++) {
         if (before(&r[i], &r[i - 1u])) {
-            smfc_tr_slot v = r[i];
+            smfc_tr_slot_f v = r[i];
             size_t j = i;
             do {
                 r[j] = r[j - 1u];
@@ -69,10 +72,10 @@ static void insertion_sort(smfc_tr_slot *r, size_t n)
 }
 
 /* sort r[0..n) by `before`: insertion-sorted runs of TR_RUN, merged bottom-up through tmp[0..n) */
-static void merge_sort(smfc_tr_slot *r, smfc_tr_slot *tmp, size_t n)
+static void merge_sort(smfc_tr_slot_f *r, smfc_tr_slot_f *tmp, size_t n)
 {
     size_t lo, i, width;
-    smfc_tr_slot *src = r, *dst = tmp, *t;
+    smfc_tr_slot_f *src = r, *dst = tmp, *t;
     for (lo = 0; lo < n; lo += TR_RUN) {
         insertion_sort(r + lo, (n - lo > TR_RUN) ? TR_RUN : n - lo);
     }
@@ -111,7 +114,7 @@ static void merge_sort(smfc_tr_slot *r, smfc_tr_slot *tmp, size_t n)
  * order. Returns 0 (r unspecified) when the range of x is 0 or not usable; tmp[0..n).lam
  * holds the bucket counts. */
 static int bucket_sort(const smfc_real *c, int neg, const smfc_real *f_lo, const smfc_real *f_hi,
-                       size_t n, smfc_tr_slot *r, smfc_tr_slot *tmp)
+                       size_t n, smfc_tr_slot_f *r, smfc_tr_slot_f *tmp)
 {
     size_t i, b, pos = 0;
     smfc_real lo = neg ? -c[0] : c[0], hi = lo, range, scale, top;
@@ -141,7 +144,7 @@ static int bucket_sort(const smfc_real *c, int neg, const smfc_real *f_lo, const
     }
     for (i = 0; i < n; i++) {
         smfc_real x = neg ? -c[i] : c[i], t = (x - lo) * scale;
-        smfc_tr_slot *q;
+        smfc_tr_slot_f *q;
         b = t < top ? (size_t)t : n - 1u;
         q = &r[tmp[b].lam++];
         q->x = x;
@@ -156,7 +159,7 @@ static int bucket_sort(const smfc_real *c, int neg, const smfc_real *f_lo, const
 /* r[0..n) = the rules (x = c or -c, f_lo, f_hi, rule index) in rule order, sorted by `before`
  * with bucket_sort, or merge_sort when that does not apply; tmp[0..n) scratch */
 static void sort_rules(const smfc_real *c, int neg, const smfc_real *f_lo, const smfc_real *f_hi,
-                       size_t n, smfc_tr_slot *r, smfc_tr_slot *tmp)
+                       size_t n, smfc_tr_slot_f *r, smfc_tr_slot_f *tmp)
 {
     size_t i;
     if (bucket_sort(c, neg, f_lo, f_hi, n, r, tmp)) {
@@ -173,7 +176,7 @@ static void sort_rules(const smfc_real *c, int neg, const smfc_real *f_lo, const
 
 /* r[0..n) = the y_l end: (x = c_lo, f_lo, f_hi, rule index) sorted; tmp[0..n) scratch */
 static void sort_left(const smfc_real *c_lo, const smfc_real *f_lo, const smfc_real *f_hi,
-                      size_t n, smfc_tr_slot *r, smfc_tr_slot *tmp)
+                      size_t n, smfc_tr_slot_f *r, smfc_tr_slot_f *tmp)
 {
     size_t i;
     if (n > TR_SMALL) {
@@ -199,11 +202,11 @@ static void sort_left(const smfc_real *c_lo, const smfc_real *f_lo, const smfc_r
  * moves (the orders are too different for insertion sort), the rules are sorted afresh by
  * sort_rules, l being the scratch. */
 static void sort_right(const smfc_real *c_hi, const smfc_real *f_lo, const smfc_real *f_hi,
-                       smfc_tr_slot *l, smfc_tr_slot *r, size_t n)
+                       smfc_tr_slot_f *l, smfc_tr_slot_f *r, size_t n)
 {
     size_t i, moves = 0;
     for (i = 0; i < n; i++) {
-        smfc_tr_slot v = l[n - 1u - i];
+        smfc_tr_slot_f v = l[n - 1u - i];
         size_t j = i;
         v.x = -c_hi[v.lam];
         if (j > 0 && before(&v, &r[j - 1u])) {
@@ -222,7 +225,7 @@ static void sort_right(const smfc_real *c_hi, const smfc_real *f_lo, const smfc_
 }
 
 /* number of sorted x that are < y (the switch point k of 3.28; a tie takes f_lo); n >= 1 */
-static size_t count_lt(const smfc_tr_slot *r, size_t n, smfc_real y)
+static size_t count_lt(const smfc_tr_slot_f *r, size_t n, smfc_real y)
 {
     size_t base = 0, len = n;
     while (len > 1u) { /* r[0..base) < y; the answer is in [base, base + len] */
@@ -234,7 +237,7 @@ static size_t count_lt(const smfc_tr_slot *r, size_t n, smfc_real y)
 }
 
 /* numerator and denominator of y(k) (3.24): f_hi for the k smallest x, f_lo for the rest */
-static void sums_k(const smfc_tr_slot *r, size_t n, size_t k, smfc_real *a, smfc_real *b)
+static void sums_k(const smfc_tr_slot_f *r, size_t n, size_t k, smfc_real *a, smfc_real *b)
 {
     smfc_real sa = SMFC_R(0.0), sb = SMFC_R(0.0);
     size_t j, m = k < n ? k : n;
@@ -253,7 +256,7 @@ static void sums_k(const smfc_tr_slot *r, size_t n, size_t k, smfc_real *a, smfc
 /* in one pass: a, b of y(k) and d[0], d[1] = sum_i w_i (x_j - x_i) over the selection of y(k)
  * for j = k and j = k - 1 (the sign of x_j - y(k) without forming y(k); 0 where j is out of
  * range) */
-static void polish_sums(const smfc_tr_slot *r, size_t n, size_t k, smfc_real *a, smfc_real *b,
+static void polish_sums(const smfc_tr_slot_f *r, size_t n, size_t k, smfc_real *a, smfc_real *b,
                         smfc_real d[2])
 {
     smfc_real sa = SMFC_R(0.0), sb = SMFC_R(0.0), d0 = SMFC_R(0.0), d1 = SMFC_R(0.0);
@@ -281,7 +284,7 @@ static void polish_sums(const smfc_tr_slot *r, size_t n, size_t k, smfc_real *a,
 
 /* y(k) after moving k until x_{k-1} < y(k) <= x_k holds in difference form (at most N+1 moves;
  * a rounded y(k) rounds onto x_j when rule j outweighs the deciding rules by more than 1/eps) */
-static smfc_real polish_k(const smfc_tr_slot *r, size_t n, size_t k)
+static smfc_real polish_k(const smfc_tr_slot_f *r, size_t n, size_t k)
 {
     size_t it;
     smfc_real a, b, d[2];
@@ -307,7 +310,7 @@ static smfc_real polish_k(const smfc_tr_slot *r, size_t n, size_t k)
 
 /* ---- iterative methods on a sorted end (y_l form) ---- */
 
-static smfc_real km_sorted(const smfc_tr_slot *r, size_t n)
+static smfc_real km_sorted(const smfc_tr_slot_f *r, size_t n)
 {
     size_t j, it, k, kp = n + 1u, ky = n + 1u; /* n+1: none */
     smfc_real a = SMFC_R(0.0), b = SMFC_R(0.0), y, yn;
@@ -345,7 +348,7 @@ static smfc_real km_sorted(const smfc_tr_slot *r, size_t n)
     return polish_k(r, n, ky);
 }
 
-static smfc_real ekm_sorted(const smfc_tr_slot *r, size_t n, size_t k0)
+static smfc_real ekm_sorted(const smfc_tr_slot_f *r, size_t n, size_t k0)
 {
     size_t it, k = k0, kn;
     smfc_real a, b, peak;
@@ -407,7 +410,7 @@ static smfc_real ekm_sorted(const smfc_tr_slot *r, size_t n, size_t k0)
 }
 
 /* sum(x f_lo) and sum(f_lo) in sorted order */
-static void lower_sums(const smfc_tr_slot *r, size_t n, smfc_real *a, smfc_real *b)
+static void lower_sums(const smfc_tr_slot_f *r, size_t n, smfc_real *a, smfc_real *b)
 {
     smfc_real sa = SMFC_R(0.0), sb = SMFC_R(0.0);
     size_t j;
@@ -419,7 +422,7 @@ static void lower_sums(const smfc_tr_slot *r, size_t n, smfc_real *a, smfc_real 
     *b = sb;
 }
 
-static smfc_real iasc_sorted(const smfc_tr_slot *r, size_t n)
+static smfc_real iasc_sorted(const smfc_tr_slot_f *r, size_t n)
 {
     size_t j;
     smfc_real a, b, y;
@@ -441,7 +444,7 @@ static smfc_real iasc_sorted(const smfc_tr_slot *r, size_t n)
     return y;
 }
 
-static smfc_real eiasc_sorted(const smfc_tr_slot *r, size_t n)
+static smfc_real eiasc_sorted(const smfc_tr_slot_f *r, size_t n)
 {
     size_t j;
     smfc_real a, b, y;
@@ -469,7 +472,7 @@ static smfc_real eiasc_sorted(const smfc_tr_slot *r, size_t n)
 #define SF_HALF 1u
 #define SF_UP 2u
 
-static void sf_sums(const smfc_tr_slot *r, const smfc_tr_slot *w, size_t n, smfc_real *num,
+static void sf_sums(const smfc_tr_slot_f *r, const smfc_tr_slot_f *w, size_t n, smfc_real *num,
                     smfc_real *den)
 {
     smfc_real a = SMFC_R(0.0), b = SMFC_R(0.0);
@@ -485,7 +488,7 @@ static void sf_sums(const smfc_tr_slot *r, const smfc_tr_slot *w, size_t n, smfc
 /* move the smallest x not at f_hi below the estimate, or the largest x at f_hi at or above it,
  * across (difference form; at most N+1 moves; a move leaving no weight is refused). Returns 1
  * with the sums of the final selectors in num, den when the last pass saw them, else 0. */
-static int sf_polish(smfc_tr_slot *r, smfc_tr_slot *w, size_t n, smfc_real *num,
+static int sf_polish(smfc_tr_slot_f *r, smfc_tr_slot_f *w, size_t n, smfc_real *num,
                      smfc_real *den)
 {
     size_t it, j, ju, jl;
@@ -538,9 +541,9 @@ static int sf_polish(smfc_tr_slot *r, smfc_tr_slot *w, size_t n, smfc_real *num,
 }
 
 static smfc_real sortfree_left(const smfc_real *c, int neg, const smfc_real *f_lo,
-                               const smfc_real *f_hi, size_t n, smfc_tr_slot *r)
+                               const smfc_real *f_hi, size_t n, smfc_tr_slot_f *r)
 {
-    smfc_tr_slot *w = r + n;
+    smfc_tr_slot_f *w = r + n;
     size_t j, sweep;
     smfc_real num = SMFC_R(0.0), den = SMFC_R(0.0);
     for (j = 0; j < n; j++) {
@@ -679,8 +682,16 @@ static void wm_left(const smfc_real *c, int neg, const smfc_real *f_lo, const sm
 
 /* ---- public functions ---- */
 
-int smfc_tr_check(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
-                  const smfc_real *f_hi, size_t n)
+/* the bodies of the methods stay out of line so that smfc_tr_reduce_f's frame is the
+ * dispatcher's alone: a call pays the stack of the method it runs, not of all nine */
+#if defined(__GNUC__)
+#define TR_OUTLINE __attribute__((noinline))
+#else
+#define TR_OUTLINE
+#endif
+
+int smfc_tr_check_f(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
+                    const smfc_real *f_hi, size_t n)
 {
     size_t i;
     smfc_real nf = SMFC_R(0.0), top = SMFC_R(0.0);
@@ -703,13 +714,13 @@ int smfc_tr_check(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real 
 /* validate; on anything but OK write the no_fire values */
 static int begin(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
                  const smfc_real *f_hi, size_t n, smfc_real no_fire_l, smfc_real no_fire_r,
-                 int need_work, const smfc_tr_slot *work, smfc_real *y_l, smfc_real *y_r)
+                 int need_work, const smfc_tr_slot_f *work, smfc_real *y_l, smfc_real *y_r)
 {
     int rc;
     if (y_l == NULL || y_r == NULL) {
         return SMFC_TR_INVALID;
     }
-    rc = smfc_tr_check(c_lo, c_hi, f_lo, f_hi, n);
+    rc = smfc_tr_check_f(c_lo, c_hi, f_lo, f_hi, n);
     if (rc == SMFC_TR_OK && need_work && work == NULL) {
         rc = SMFC_TR_INVALID;
     }
@@ -720,117 +731,57 @@ static int begin(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *
     return rc;
 }
 
-/* the sorting methods */
-#define TR_KM 0
-#define TR_EKM 1
-#define TR_IASC 2
-#define TR_EIASC 3
-
-static smfc_real on_sorted(int method, const smfc_tr_slot *r, size_t n, int right)
+/* km, ekm, iasc or eiasc on one sorted end of valid inputs (right: the -c_hi end) */
+static smfc_real on_sorted(smfc_tr_method m, const smfc_tr_slot_f *r, size_t n, int right)
 {
-    switch (method) {
-    case TR_KM:
+    switch (m) {
+    case SMFC_TR_KM:
         return km_sorted(r, n);
-    case TR_EKM: /* round(N/2.4) for y_l; round(N/1.7) on ascending c_hi for y_r */
+    case SMFC_TR_EKM: /* round(N/2.4) for y_l; round(N/1.7) on ascending c_hi for y_r */
         return ekm_sorted(r, n, right ? n - (20u * n + 17u) / 34u : (5u * n + 6u) / 12u);
-    case TR_IASC:
+    case SMFC_TR_IASC:
         return iasc_sorted(r, n);
     default:
         return eiasc_sorted(r, n);
     }
 }
 
-static int sorted_sides(int method, const smfc_real *c_lo, const smfc_real *c_hi,
-                        const smfc_real *f_lo, const smfc_real *f_hi, size_t n,
-                        smfc_real no_fire_l, smfc_real no_fire_r, smfc_tr_slot *work,
-                        smfc_real *y_l, smfc_real *y_r)
+/* each method on valid inputs, writing *y_l, *y_r and returning SMFC_TR_OK (called last by
+ * smfc_tr_reduce_f, so that the dispatcher's frame is gone while the method runs) */
+
+/* km, ekm, iasc, eiasc: y_l on the sorted c_lo end, y_r on the sorted -c_hi end */
+TR_OUTLINE static int sorted_sides(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
+                                   const smfc_real *f_lo, const smfc_real *f_hi, size_t n,
+                                   smfc_tr_slot_f *work, smfc_real *y_l, smfc_real *y_r)
 {
     smfc_real yl, yr;
-    int rc = begin(c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, 1, work, y_l, y_r);
-    if (rc != SMFC_TR_OK) {
-        return rc;
-    }
     sort_left(c_lo, f_lo, f_hi, n, work, work + n);
-    yl = on_sorted(method, work, n, 0);
+    yl = on_sorted(m, work, n, 0);
     sort_right(c_hi, f_lo, f_hi, work, work + n, n);
-    yr = -on_sorted(method, work + n, n, 1);
+    yr = -on_sorted(m, work + n, n, 1);
     *y_l = yl;
     *y_r = yr;
     return SMFC_TR_OK;
 }
 
-int smfc_tr_km(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
-               const smfc_real *f_hi, size_t n, smfc_real no_fire_l, smfc_real no_fire_r,
-               smfc_tr_slot *work, smfc_real *y_l, smfc_real *y_r)
+TR_OUTLINE static int sortfree_sides(const smfc_real *c_lo, const smfc_real *c_hi,
+                                     const smfc_real *f_lo, const smfc_real *f_hi, size_t n,
+                                     smfc_tr_slot_f *work, smfc_real *y_l, smfc_real *y_r)
 {
-    return sorted_sides(TR_KM, c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, work, y_l, y_r);
-}
-
-int smfc_tr_ekm(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
-                const smfc_real *f_hi, size_t n, smfc_real no_fire_l, smfc_real no_fire_r,
-                smfc_tr_slot *work, smfc_real *y_l, smfc_real *y_r)
-{
-    return sorted_sides(TR_EKM, c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, work, y_l, y_r);
-}
-
-int smfc_tr_iasc(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
-                 const smfc_real *f_hi, size_t n, smfc_real no_fire_l, smfc_real no_fire_r,
-                 smfc_tr_slot *work, smfc_real *y_l, smfc_real *y_r)
-{
-    return sorted_sides(TR_IASC, c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, work, y_l,
-                        y_r);
-}
-
-int smfc_tr_eiasc(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
-                  const smfc_real *f_hi, size_t n, smfc_real no_fire_l, smfc_real no_fire_r,
-                  smfc_tr_slot *work, smfc_real *y_l, smfc_real *y_r)
-{
-    return sorted_sides(TR_EIASC, c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, work, y_l,
-                        y_r);
-}
-
-int smfc_tr_sortfree(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
-                     const smfc_real *f_hi, size_t n, smfc_real no_fire_l, smfc_real no_fire_r,
-                     smfc_tr_slot *work, smfc_real *y_l, smfc_real *y_r)
-{
-    smfc_real yl, yr;
-    int rc = begin(c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, 1, work, y_l, y_r);
-    if (rc != SMFC_TR_OK) {
-        return rc;
-    }
-    yl = sortfree_left(c_lo, 0, f_lo, f_hi, n, work);
-    yr = -sortfree_left(c_hi, 1, f_lo, f_hi, n, work);
+    const smfc_real yl = sortfree_left(c_lo, 0, f_lo, f_hi, n, work);
+    const smfc_real yr = -sortfree_left(c_hi, 1, f_lo, f_hi, n, work);
     *y_l = yl;
     *y_r = yr;
     return SMFC_TR_OK;
 }
 
-int smfc_tr_first_order(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
-                        const smfc_real *f_hi, size_t n, smfc_real no_fire_l,
-                        smfc_real no_fire_r, smfc_tr_slot *work, smfc_real *y_l, smfc_real *y_r)
-{
-    smfc_real yl, yr;
-    int rc = begin(c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, 0, work, y_l, y_r);
-    if (rc != SMFC_TR_OK) {
-        return rc;
-    }
-    yl = first_order_left(c_lo, 0, f_lo, f_hi, n);
-    yr = -first_order_left(c_hi, 1, f_lo, f_hi, n);
-    *y_l = yl;
-    *y_r = yr;
-    return SMFC_TR_OK;
-}
-
-int smfc_tr_nt(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
-               const smfc_real *f_hi, size_t n, smfc_real no_fire_l, smfc_real no_fire_r,
-               smfc_tr_slot *work, smfc_real *y_l, smfc_real *y_r)
+/* Nie-Tan (3.77) on the consequent midpoints */
+TR_OUTLINE static int nt_sides(const smfc_real *c_lo, const smfc_real *c_hi,
+                               const smfc_real *f_lo, const smfc_real *f_hi, size_t n,
+                               smfc_real *y_l, smfc_real *y_r)
 {
     smfc_real num = SMFC_R(0.0), den = SMFC_R(0.0), y;
     size_t j;
-    int rc = begin(c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, 0, work, y_l, y_r);
-    if (rc != SMFC_TR_OK) {
-        return rc;
-    }
     for (j = 0; j < n; j++) {
         smfc_real cm = SMFC_R(0.5) * (c_lo[j] + c_hi[j]);
         smfc_real w = f_lo[j] + f_hi[j];
@@ -843,21 +794,13 @@ int smfc_tr_nt(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_
     return SMFC_TR_OK;
 }
 
-int smfc_tr_bmm(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
-                const smfc_real *f_hi, size_t n, smfc_real q, smfc_real no_fire_l,
-                smfc_real no_fire_r, smfc_tr_slot *work, smfc_real *y_l, smfc_real *y_r)
+/* BMM (3.61) on the consequent midpoints, weight q */
+TR_OUTLINE static int bmm_sides(const smfc_real *c_lo, const smfc_real *c_hi,
+                                const smfc_real *f_lo, const smfc_real *f_hi, size_t n,
+                                smfc_real q, smfc_real *y_l, smfc_real *y_r)
 {
     smfc_real nl = SMFC_R(0.0), dl = SMFC_R(0.0), nh = SMFC_R(0.0), dh = SMFC_R(0.0), yh, y;
     size_t j;
-    int rc = begin(c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, 0, work, y_l, y_r);
-    if (rc == SMFC_TR_OK && !(q >= SMFC_R(0.0) && q <= SMFC_R(1.0))) {
-        *y_l = no_fire_l;
-        *y_r = no_fire_r;
-        rc = SMFC_TR_INVALID;
-    }
-    if (rc != SMFC_TR_OK) {
-        return rc;
-    }
     for (j = 0; j < n; j++) {
         smfc_real cm = SMFC_R(0.5) * (c_lo[j] + c_hi[j]);
         nl += cm * f_lo[j];
@@ -872,11 +815,34 @@ int smfc_tr_bmm(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f
     return SMFC_TR_OK;
 }
 
-int smfc_tr_wm_bounds(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
-                      const smfc_real *f_hi, size_t n, smfc_real no_fire_l, smfc_real no_fire_r,
-                      smfc_real bounds[4])
+/* first-order approximation of KM (3.83, 3.89) */
+TR_OUTLINE static int first_order_sides(const smfc_real *c_lo, const smfc_real *c_hi,
+                                        const smfc_real *f_lo, const smfc_real *f_hi, size_t n,
+                                        smfc_real *y_l, smfc_real *y_r)
 {
-    smfc_real l_lo, l_hi, r_lo, r_hi, yl, yr;
+    const smfc_real yl = first_order_left(c_lo, 0, f_lo, f_hi, n);
+    const smfc_real yr = -first_order_left(c_hi, 1, f_lo, f_hi, n);
+    *y_l = yl;
+    *y_r = yr;
+    return SMFC_TR_OK;
+}
+
+/* the four Wu-Mendel bounds of valid inputs */
+static void wm_sides(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
+                     const smfc_real *f_hi, size_t n, smfc_real bounds[4])
+{
+    smfc_real r_lo, r_hi;
+    wm_left(c_lo, 0, f_lo, f_hi, n, &bounds[0], &bounds[1]);
+    wm_left(c_hi, 1, f_lo, f_hi, n, &r_lo, &r_hi);
+    bounds[2] = -r_hi;
+    bounds[3] = -r_lo;
+}
+
+int smfc_tr_wm_bounds_f(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
+                        const smfc_real *f_hi, size_t n, smfc_real no_fire_l,
+                        smfc_real no_fire_r, smfc_real bounds[4])
+{
+    smfc_real yl, yr;
     int rc;
     if (bounds == NULL) {
         return SMFC_TR_INVALID;
@@ -889,32 +855,49 @@ int smfc_tr_wm_bounds(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_r
         bounds[3] = yr;
         return rc;
     }
-    wm_left(c_lo, 0, f_lo, f_hi, n, &l_lo, &l_hi);
-    wm_left(c_hi, 1, f_lo, f_hi, n, &r_lo, &r_hi);
-    bounds[0] = l_lo;
-    bounds[1] = l_hi;
-    bounds[2] = -r_hi;
-    bounds[3] = -r_lo;
+    wm_sides(c_lo, c_hi, f_lo, f_hi, n, bounds);
     return SMFC_TR_OK;
 }
 
-int smfc_tr_wm(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
-               const smfc_real *f_hi, size_t n, smfc_real no_fire_l, smfc_real no_fire_r,
-               smfc_tr_slot *work, smfc_real *y_l, smfc_real *y_r)
+/* Wu-Mendel: the midpoints of the bounds on y_l and on y_r */
+TR_OUTLINE static int wm_mid(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
+                             const smfc_real *f_hi, size_t n, smfc_real *y_l, smfc_real *y_r)
 {
     smfc_real b[4];
-    int rc;
-    (void)work;
-    if (y_l == NULL || y_r == NULL) {
-        return SMFC_TR_INVALID;
-    }
-    rc = smfc_tr_wm_bounds(c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, b);
-    if (rc != SMFC_TR_OK) {
-        *y_l = no_fire_l;
-        *y_r = no_fire_r;
-        return rc;
-    }
+    wm_sides(c_lo, c_hi, f_lo, f_hi, n, b);
     *y_l = SMFC_R(0.5) * (b[0] + b[1]);
     *y_r = SMFC_R(0.5) * (b[2] + b[3]);
     return SMFC_TR_OK;
+}
+
+int smfc_tr_reduce_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
+                     const smfc_real *f_lo, const smfc_real *f_hi, size_t n, smfc_real q,
+                     smfc_real no_fire_l, smfc_real no_fire_r, smfc_tr_slot_f *work,
+                     smfc_real *y_l, smfc_real *y_r)
+{
+    const int sorting = (unsigned)m <= (unsigned)SMFC_TR_SORTFREE;
+    int rc = begin(c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, sorting, work, y_l, y_r);
+    if (rc == SMFC_TR_OK && ((unsigned)m > (unsigned)SMFC_TR_WM ||
+                             (m == SMFC_TR_BMM && !(q >= SMFC_R(0.0) && q <= SMFC_R(1.0))))) {
+        *y_l = no_fire_l;
+        *y_r = no_fire_r;
+        rc = SMFC_TR_INVALID;
+    }
+    if (rc != SMFC_TR_OK) {
+        return rc;
+    }
+    switch (m) {
+    case SMFC_TR_SORTFREE:
+        return sortfree_sides(c_lo, c_hi, f_lo, f_hi, n, work, y_l, y_r);
+    case SMFC_TR_NT:
+        return nt_sides(c_lo, c_hi, f_lo, f_hi, n, y_l, y_r);
+    case SMFC_TR_BMM:
+        return bmm_sides(c_lo, c_hi, f_lo, f_hi, n, q, y_l, y_r);
+    case SMFC_TR_FIRST_ORDER:
+        return first_order_sides(c_lo, c_hi, f_lo, f_hi, n, y_l, y_r);
+    case SMFC_TR_WM:
+        return wm_mid(c_lo, c_hi, f_lo, f_hi, n, y_l, y_r);
+    default: /* km, ekm, iasc, eiasc */
+        return sorted_sides(m, c_lo, c_hi, f_lo, f_hi, n, work, y_l, y_r);
+    }
 }

@@ -8,9 +8,11 @@
  * num / den is scale free). Bounds used below: |x| <= X with X n < 2^31 (checked), w <= 2^31,
  * so |sum(w x)| < 2^62, |x * den| < 2^62 and den < 2^43.
  */
+#if defined(__clang__) || !defined(__GNUC__)
+#pragma STDC FP_CONTRACT OFF /* integer code; the pragma for uniformity (gcc ignores it) */
+#endif
 #include "smfc_tr_q.h"
 
-#define Q30_ONE ((int32_t)1 << 30)
 #define SF_LO 0u   /* s = -1: f_lo */
 #define SF_HALF 1u /* s = 0: (f_lo + f_hi) / 2 */
 #define SF_UP 2u   /* s = +1: f_hi */
@@ -29,13 +31,13 @@ static int64_t qdiv64(int64_t num, int64_t den)
     return num < 0 ? -(int64_t)q : (int64_t)q;
 }
 
-static int32_t qdiv(int64_t num, int64_t den)
+static smfc_q qdiv(int64_t num, int64_t den)
 {
-    return smfc_q_sat(qdiv64(num, den));
+    return smfc_narrow_q(qdiv64(num, den));
 }
 
 /* 1 when x < num / den (den > 0), exactly */
-static int lt(int32_t x, int64_t num, int64_t den)
+static int lt(smfc_q x, int64_t num, int64_t den)
 {
     return (int64_t)x * den < num;
 }
@@ -58,18 +60,18 @@ static int64_t ratio30(int64_t num, int64_t den)
 
 /* ---- sorting (km, ekm, iasc, eiasc): ascending x, ties in rule order ---- */
 
-static int before(const smfc_qtr_slot *a, const smfc_qtr_slot *b)
+static int before(const smfc_tr_slot_q *a, const smfc_tr_slot_q *b)
 {
     return (a->x < b->x) || (a->x == b->x && a->lam < b->lam);
 }
 
 /* r[0..n) = (x, f_lo, f_hi, rule) sorted by `before` (insertion sort, <= n^2/2 moves) */
-static void load_sorted(const int32_t *c, int neg, const int32_t *f_lo, const int32_t *f_hi,
-                        size_t n, smfc_qtr_slot *r)
+static void load_sorted(const smfc_q *c, int neg, const smfc_q *f_lo, const smfc_q *f_hi,
+                        size_t n, smfc_tr_slot_q *r)
 {
     size_t i;
     for (i = 0; i < n; i++) {
-        smfc_qtr_slot v;
+        smfc_tr_slot_q v;
         size_t j = i;
         v.x = neg ? -c[i] : c[i];
         v.f_lo = f_lo[i];
@@ -84,7 +86,7 @@ static void load_sorted(const int32_t *c, int neg, const int32_t *f_lo, const in
 }
 
 /* number of sorted x below num / den (the switch point k of 3.28; a tie takes f_lo) */
-static size_t count_lt(const smfc_qtr_slot *r, size_t n, int64_t num, int64_t den)
+static size_t count_lt(const smfc_tr_slot_q *r, size_t n, int64_t num, int64_t den)
 {
     size_t lo = 0, hi = n; /* r[0..lo) < y, r[hi..n) >= y */
     while (lo < hi) {
@@ -99,7 +101,7 @@ static size_t count_lt(const smfc_qtr_slot *r, size_t n, int64_t num, int64_t de
 }
 
 /* numerator and denominator of y(k) (3.24): f_hi for the k smallest x, f_lo for the rest */
-static void sums_k(const smfc_qtr_slot *r, size_t n, size_t k, int64_t *a, int64_t *b)
+static void sums_k(const smfc_tr_slot_q *r, size_t n, size_t k, int64_t *a, int64_t *b)
 {
     int64_t sa = 0, sb = 0;
     size_t j;
@@ -113,7 +115,7 @@ static void sums_k(const smfc_qtr_slot *r, size_t n, size_t k, int64_t *a, int64
 }
 
 /* y(k) after moving k until x_{k-1} < y(k) <= x_k (exact; at most N+1 moves) */
-static int32_t polish_k(const smfc_qtr_slot *r, size_t n, size_t k)
+static smfc_q polish_k(const smfc_tr_slot_q *r, size_t n, size_t k)
 {
     size_t it;
     int64_t a, b;
@@ -137,7 +139,7 @@ static int32_t polish_k(const smfc_qtr_slot *r, size_t n, size_t k)
     return qdiv(a, b);
 }
 
-static int32_t km_sorted(const smfc_qtr_slot *r, size_t n)
+static smfc_q km_sorted(const smfc_tr_slot_q *r, size_t n)
 {
     size_t j, it, k, kp = n + 1u, ky = n + 1u;
     int64_t a = 0, b = 0, an, bn;
@@ -168,7 +170,7 @@ static int32_t km_sorted(const smfc_qtr_slot *r, size_t n)
     return polish_k(r, n, ky);
 }
 
-static int32_t ekm_sorted(const smfc_qtr_slot *r, size_t n, size_t k0)
+static smfc_q ekm_sorted(const smfc_tr_slot_q *r, size_t n, size_t k0)
 {
     size_t it, k = k0;
     int64_t a, b;
@@ -203,7 +205,7 @@ static int32_t ekm_sorted(const smfc_qtr_slot *r, size_t n, size_t k0)
     return polish_k(r, n, k);
 }
 
-static int32_t iasc_sorted(const smfc_qtr_slot *r, size_t n)
+static smfc_q iasc_sorted(const smfc_tr_slot_q *r, size_t n)
 {
     size_t j;
     int64_t a = 0, b = 0, ya = r[n - 1u].x, yb = 1;
@@ -228,7 +230,7 @@ static int32_t iasc_sorted(const smfc_qtr_slot *r, size_t n)
     return qdiv(ya, yb);
 }
 
-static int32_t eiasc_sorted(const smfc_qtr_slot *r, size_t n)
+static smfc_q eiasc_sorted(const smfc_tr_slot_q *r, size_t n)
 {
     size_t j;
     int64_t a = 0, b = 0, ya = r[n - 1u].x, yb = 1;
@@ -261,7 +263,7 @@ static int32_t eiasc_sorted(const smfc_qtr_slot *r, size_t n)
 
 /* move the smallest x not at f_hi below the estimate, or the largest x at f_hi at or above it,
  * across (exact; at most N+1 moves; a move leaving no weight is refused) */
-static void sf_polish(smfc_qtr_slot *r, size_t n, int64_t *num, int64_t *den)
+static void sf_polish(smfc_tr_slot_q *r, size_t n, int64_t *num, int64_t *den)
 {
     size_t it, j;
     for (it = 0; it < n + 1u; it++) {
@@ -296,8 +298,8 @@ static void sf_polish(smfc_qtr_slot *r, size_t n, int64_t *num, int64_t *den)
     }
 }
 
-static int32_t sortfree_left(const int32_t *c, int neg, const int32_t *f_lo,
-                             const int32_t *f_hi, size_t n, smfc_qtr_slot *r)
+static smfc_q sortfree_left(const smfc_q *c, int neg, const smfc_q *f_lo,
+                            const smfc_q *f_hi, size_t n, smfc_tr_slot_q *r)
 {
     size_t j, sweep;
     int64_t num = 0, den = 0;
@@ -339,8 +341,8 @@ static int32_t sortfree_left(const int32_t *c, int neg, const int32_t *f_lo,
 
 /* ---- closed forms ---- */
 
-static int32_t first_order_left(const int32_t *c, int neg, const int32_t *f_lo,
-                                const int32_t *f_hi, size_t n)
+static smfc_q first_order_left(const smfc_q *c, int neg, const smfc_q *f_lo,
+                               const smfc_q *f_hi, size_t n)
 {
     size_t j;
     int64_t sa = 0, sb = 0, num = 0, den = 0;
@@ -349,7 +351,7 @@ static int32_t first_order_left(const int32_t *c, int neg, const int32_t *f_lo,
         sb += f_hi[j];
     }
     for (j = 0; j < n; j++) { /* m_j = x_j - mean by its sign: x_j sb - sa */
-        const int32_t xj = neg ? -c[j] : c[j];
+        const smfc_q xj = neg ? -c[j] : c[j];
         const int64_t m = (int64_t)xj * sb - sa;
         const int64_t u = m > 0 ? 2 * (int64_t)f_lo[j]
                                 : (m < 0 ? 2 * (int64_t)f_hi[j] : (int64_t)f_lo[j] + f_hi[j]);
@@ -359,15 +361,15 @@ static int32_t first_order_left(const int32_t *c, int neg, const int32_t *f_lo,
     return den > 0 ? qdiv(num, den) : qdiv(sa, sb);
 }
 
-static void wm_left(const int32_t *c, int neg, const int32_t *f_lo, const int32_t *f_hi,
-                    size_t n, int32_t *lower, int32_t *upper)
+static void wm_left(const smfc_q *c, int neg, const smfc_q *f_lo, const smfc_q *f_hi,
+                    size_t n, smfc_q *lower, smfc_q *upper)
 {
     size_t j;
-    int32_t x1 = 0, xm = 0, y0, yn, up;
+    smfc_q x1 = 0, xm = 0, y0, yn, up;
     int64_t s_lo = 0, s_hi = 0, a0 = 0, am = 0, d = 0, p = 0, q = 0, r13, corr;
     int first = 1;
     for (j = 0; j < n; j++) {
-        const int32_t xj = neg ? -c[j] : c[j];
+        const smfc_q xj = neg ? -c[j] : c[j];
         if (f_hi[j] > 0) {
             if (first || xj < x1) {
                 x1 = xj;
@@ -392,59 +394,59 @@ static void wm_left(const int32_t *c, int neg, const int32_t *f_lo, const int32_
     yn = qdiv(am, s_hi);
     up = y0 < yn ? y0 : yn;
     for (j = 0; j < n; j++) {
-        const int32_t xj = neg ? -c[j] : c[j];
+        const smfc_q xj = neg ? -c[j] : c[j];
         p += (int64_t)f_lo[j] * ((int64_t)xj - x1);
         q += (int64_t)f_hi[j] * ((int64_t)xm - xj);
     }
     /* (d / s_hi) (p / s_lo) (q / (p + q)): two ratios in Q2.30, the mean offset p / s_lo raw */
     corr = 0;
     if (p + q > 0) {
-        r13 = smfc_q_round_shr(ratio30(d, s_hi) * ratio30(q, p + q), 30u);
-        corr = smfc_q_round_shr(r13 * qdiv64(p, s_lo), 30u);
+        r13 = smfc_round_shr_q(ratio30(d, s_hi) * ratio30(q, p + q), 30u);
+        corr = smfc_round_shr_q(r13 * qdiv64(p, s_lo), 30u);
     }
-    *lower = smfc_q_sat((int64_t)up - corr);
+    *lower = smfc_narrow_q((int64_t)up - corr);
     *upper = up;
 }
 
 /* ---- public functions ---- */
 
 /* OK, NO_FIRE or INVALID for the inputs (see the header) */
-static int check(const int32_t *c_lo, const int32_t *c_hi, const int32_t *f_lo,
-                 const int32_t *f_hi, size_t n)
+static int check(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
+                 const smfc_q *f_hi, size_t n)
 {
     size_t i;
     int ok = 1, fired = 0;
-    int32_t cmin = 0, cmax = 0;
+    smfc_q cmin = 0, cmax = 0;
     int64_t maxabs;
-    if (n == 0 || n > SMFC_QTR_MAX_RULES || c_lo == NULL || c_hi == NULL || f_lo == NULL ||
+    if (n == 0 || n > SMFC_TR_MAX_RULES_Q || c_lo == NULL || c_hi == NULL || f_lo == NULL ||
         f_hi == NULL) {
-        return SMFC_QTR_INVALID;
+        return SMFC_TR_INVALID;
     }
     for (i = 0; i < n; i++) { /* no early exit: one predictable loop */
-        const int32_t cl = c_lo[i], ch = c_hi[i], fl = f_lo[i], fh = f_hi[i];
-        ok &= (cl <= ch) & (fl >= 0) & (fl <= fh) & (fh <= Q30_ONE);
+        const smfc_q cl = c_lo[i], ch = c_hi[i], fl = f_lo[i], fh = f_hi[i];
+        ok &= (cl <= ch) & (fl >= 0) & (fl <= fh) & (fh <= SMFC_Q30_ONE);
         cmin = cl < cmin ? cl : cmin;
         cmax = ch > cmax ? ch : cmax;
         fired |= fh > 0;
     }
     maxabs = -(int64_t)cmin > (int64_t)cmax ? -(int64_t)cmin : (int64_t)cmax;
     if (!ok || maxabs * (int64_t)n >= ((int64_t)1 << 31)) {
-        return SMFC_QTR_INVALID;
+        return SMFC_TR_INVALID;
     }
-    return fired ? SMFC_QTR_OK : SMFC_QTR_NO_FIRE;
+    return fired ? SMFC_TR_OK : SMFC_TR_NO_FIRE;
 }
 
-int smfc_qtr_wm_bounds(const int32_t *c_lo, const int32_t *c_hi, const int32_t *f_lo,
-                       const int32_t *f_hi, size_t n, int32_t no_fire_l, int32_t no_fire_r,
-                       int32_t bounds[4])
+int smfc_tr_wm_bounds_q(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
+                        const smfc_q *f_hi, size_t n, smfc_q no_fire_l, smfc_q no_fire_r,
+                        smfc_q bounds[4])
 {
-    int32_t r_lo, r_hi;
+    smfc_q r_lo, r_hi;
     int rc;
     if (bounds == NULL) {
-        return SMFC_QTR_INVALID;
+        return SMFC_TR_INVALID;
     }
     rc = check(c_lo, c_hi, f_lo, f_hi, n);
-    if (rc != SMFC_QTR_OK) {
+    if (rc != SMFC_TR_OK) {
         bounds[0] = no_fire_l;
         bounds[1] = no_fire_l;
         bounds[2] = no_fire_r;
@@ -455,52 +457,52 @@ int smfc_qtr_wm_bounds(const int32_t *c_lo, const int32_t *c_hi, const int32_t *
     wm_left(c_hi, 1, f_lo, f_hi, n, &r_lo, &r_hi);
     bounds[2] = -r_hi;
     bounds[3] = -r_lo;
-    return SMFC_QTR_OK;
+    return SMFC_TR_OK;
 }
 
-static int32_t on_sorted(smfc_qtr_method m, const smfc_qtr_slot *r, size_t n, int right)
+static smfc_q on_sorted(smfc_tr_method m, const smfc_tr_slot_q *r, size_t n, int right)
 {
     switch (m) {
-    case SMFC_QTR_KM:
+    case SMFC_TR_KM:
         return km_sorted(r, n);
-    case SMFC_QTR_EKM: /* round(N/2.4) for y_l; round(N/1.7) on ascending c_hi for y_r */
+    case SMFC_TR_EKM: /* round(N/2.4) for y_l; round(N/1.7) on ascending c_hi for y_r */
         return ekm_sorted(r, n, right ? n - (20u * n + 17u) / 34u : (5u * n + 6u) / 12u);
-    case SMFC_QTR_IASC:
+    case SMFC_TR_IASC:
         return iasc_sorted(r, n);
     default:
         return eiasc_sorted(r, n);
     }
 }
 
-int smfc_qtr_reduce(smfc_qtr_method m, const int32_t *c_lo, const int32_t *c_hi,
-                    const int32_t *f_lo, const int32_t *f_hi, size_t n, int32_t q,
-                    int32_t no_fire_l, int32_t no_fire_r, smfc_qtr_slot *work, int32_t *y_l,
-                    int32_t *y_r)
+int smfc_tr_reduce_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
+                     const smfc_q *f_lo, const smfc_q *f_hi, size_t n, smfc_q q,
+                     smfc_q no_fire_l, smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l,
+                     smfc_q *y_r)
 {
-    const int sorting = m == SMFC_QTR_KM || m == SMFC_QTR_EKM || m == SMFC_QTR_IASC ||
-                        m == SMFC_QTR_EIASC || m == SMFC_QTR_SORTFREE;
+    const int sorting = m == SMFC_TR_KM || m == SMFC_TR_EKM || m == SMFC_TR_IASC ||
+                        m == SMFC_TR_EIASC || m == SMFC_TR_SORTFREE;
     int rc;
     if (y_l == NULL || y_r == NULL) {
-        return SMFC_QTR_INVALID;
+        return SMFC_TR_INVALID;
     }
     rc = check(c_lo, c_hi, f_lo, f_hi, n);
-    if (rc == SMFC_QTR_OK && ((sorting && work == NULL) || (unsigned)m > (unsigned)SMFC_QTR_WM ||
-                              (m == SMFC_QTR_BMM && !(q >= 0 && q <= Q30_ONE)))) {
-        rc = SMFC_QTR_INVALID;
+    if (rc == SMFC_TR_OK && ((sorting && work == NULL) || (unsigned)m > (unsigned)SMFC_TR_WM ||
+                              (m == SMFC_TR_BMM && !(q >= 0 && q <= SMFC_Q30_ONE)))) {
+        rc = SMFC_TR_INVALID;
     }
-    if (rc != SMFC_QTR_OK) {
+    if (rc != SMFC_TR_OK) {
         *y_l = no_fire_l;
         *y_r = no_fire_r;
         return rc;
     }
     switch (m) {
-    case SMFC_QTR_SORTFREE: {
-        const int32_t yl = sortfree_left(c_lo, 0, f_lo, f_hi, n, work);
+    case SMFC_TR_SORTFREE: {
+        const smfc_q yl = sortfree_left(c_lo, 0, f_lo, f_hi, n, work);
         *y_r = -sortfree_left(c_hi, 1, f_lo, f_hi, n, work);
         *y_l = yl;
-        return SMFC_QTR_OK;
+        return SMFC_TR_OK;
     }
-    case SMFC_QTR_NT: { /* (3.77) on the doubled midpoints c_lo + c_hi */
+    case SMFC_TR_NT: { /* (3.77) on the doubled midpoints c_lo + c_hi */
         int64_t num = 0, den = 0;
         size_t j;
         for (j = 0; j < n; j++) {
@@ -510,11 +512,11 @@ int smfc_qtr_reduce(smfc_qtr_method m, const int32_t *c_lo, const int32_t *c_hi,
         }
         *y_l = qdiv(num, den);
         *y_r = *y_l;
-        return SMFC_QTR_OK;
+        return SMFC_TR_OK;
     }
-    case SMFC_QTR_BMM: { /* (3.61): q y_lo + (1 - q) y_hi, both rounded, then mixed */
+    case SMFC_TR_BMM: { /* (3.61): q y_lo + (1 - q) y_hi, both rounded, then mixed */
         int64_t nl = 0, dl = 0, nh = 0, dh = 0;
-        int32_t yh;
+        smfc_q yh;
         size_t j;
         for (j = 0; j < n; j++) {
             const int64_t cm = (int64_t)c_lo[j] + c_hi[j];
@@ -524,33 +526,33 @@ int smfc_qtr_reduce(smfc_qtr_method m, const int32_t *c_lo, const int32_t *c_hi,
             dh += 2 * (int64_t)f_hi[j];
         }
         yh = qdiv(nh, dh);
-        *y_l = dl > 0 ? smfc_q_sat(smfc_q_round_shr((int64_t)q * qdiv(nl, dl) +
-                                                    (int64_t)(Q30_ONE - q) * yh, 30u))
+        *y_l = dl > 0 ? smfc_narrow_q(smfc_round_shr_q((int64_t)q * qdiv(nl, dl) +
+                                                    (int64_t)(SMFC_Q30_ONE - q) * yh, 30u))
                       : yh;
         *y_r = *y_l;
-        return SMFC_QTR_OK;
+        return SMFC_TR_OK;
     }
-    case SMFC_QTR_FIRST_ORDER: {
-        const int32_t yl = first_order_left(c_lo, 0, f_lo, f_hi, n);
+    case SMFC_TR_FIRST_ORDER: {
+        const smfc_q yl = first_order_left(c_lo, 0, f_lo, f_hi, n);
         *y_r = -first_order_left(c_hi, 1, f_lo, f_hi, n);
         *y_l = yl;
-        return SMFC_QTR_OK;
+        return SMFC_TR_OK;
     }
-    case SMFC_QTR_WM: {
-        int32_t b[4];
-        (void)smfc_qtr_wm_bounds(c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, b);
-        *y_l = (int32_t)smfc_q_round_shr((int64_t)b[0] + b[1], 1u);
-        *y_r = (int32_t)smfc_q_round_shr((int64_t)b[2] + b[3], 1u);
-        return SMFC_QTR_OK;
+    case SMFC_TR_WM: {
+        smfc_q b[4];
+        (void)smfc_tr_wm_bounds_q(c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, b);
+        *y_l = (smfc_q)smfc_round_shr_q((int64_t)b[0] + b[1], 1u);
+        *y_r = (smfc_q)smfc_round_shr_q((int64_t)b[2] + b[3], 1u);
+        return SMFC_TR_OK;
     }
     default: { /* the sorting methods: y_l on c_lo, then y_r on -c_hi in the same work */
-        int32_t yl;
+        smfc_q yl;
         load_sorted(c_lo, 0, f_lo, f_hi, n, work);
         yl = on_sorted(m, work, n, 0);
         load_sorted(c_hi, 1, f_lo, f_hi, n, work);
         *y_r = -on_sorted(m, work, n, 1);
         *y_l = yl;
-        return SMFC_QTR_OK;
+        return SMFC_TR_OK;
     }
     }
 }

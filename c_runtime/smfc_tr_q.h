@@ -6,7 +6,7 @@
  *  - consequents c_lo, c_hi are int32 raw values in one format (the system output format,
  *    f fraction bits); firings f_lo, f_hi are Q2.30 in [0, 2^30];
  *  - every sum sum(w x), sum(w) is an exact int64 (the caller's format keeps
- *    max|c| * n < 2^31, checked: otherwise SMFC_QTR_INVALID), so the running sums of EKM and
+ *    max|c| * n < 2^31, checked: otherwise SMFC_TR_INVALID), so the running sums of EKM and
  *    sorting-free never cancel and are never recomputed (the float code's SHRINK guard has
  *    nothing to guard);
  *  - a comparison "x_j < y" with y = num / den is made exactly as x_j * den < num (no
@@ -18,51 +18,58 @@
  *  - nt: 1/2 LSB; bmm: q y_lo + (1 - q) y_hi from rounded parts, <= 1 LSB; first_order:
  *    1/2 LSB of its exact value; wm: the bounds from rounded ratios, <= 2 LSB.
  *
- * Return codes as smfc_tr.h: SMFC_QTR_OK, SMFC_QTR_NO_FIRE (every f_hi is 0: the no_fire
- * values), SMFC_QTR_INVALID (n == 0 or > SMFC_QTR_MAX_RULES, NULL, c_lo > c_hi, a firing
+ * Return codes (smfc_enums.h) as smfc_tr.h: SMFC_TR_OK, SMFC_TR_NO_FIRE (every f_hi is 0: the
+ * no_fire values), SMFC_TR_INVALID (n == 0 or > SMFC_TR_MAX_RULES_Q, NULL, c_lo > c_hi, a firing
  * outside [0, 2^30] or f_lo > f_hi, max|c| n >= 2^31, q outside [0, 2^30]: the no_fire values).
  * No allocation, no globals, the inputs are never written; loops: km <= N+2 switch points,
  * ekm <= 2N+4 steps, iasc/eiasc <= N steps, sortfree <= N+2 sweeps, polish <= N+1 moves,
- * insertion sort <= N^2/2 moves. Workspace: SMFC_QTR_WORK(n) slots (NULL for nt, bmm,
- * first_order, wm).
+ * insertion sort <= N^2/2 moves. Workspace: SMFC_TR_WORK_Q(n) = n smfc_tr_slot_q elements
+ * (SMFC_TR_WORK(n) in fixed builds; NULL for nt, bmm, first_order, wm).
  */
 #ifndef SMFC_TR_Q_H
 #define SMFC_TR_Q_H
 
 #include <stddef.h>
+#include <stdint.h>
 
+#include "smfc_fix.h"
 #include "smfc_runtime.h"
 
-#define SMFC_QTR_OK 0
-#define SMFC_QTR_NO_FIRE 1
-#define SMFC_QTR_INVALID (-1)
-/* rules of one reducer call (keeps every sum of weights below 2^43) */
-#define SMFC_QTR_MAX_RULES 4096u
+#ifdef __cplusplus
+extern "C" {
+#endif
 
-typedef enum {
-    SMFC_QTR_KM = 0, SMFC_QTR_EKM, SMFC_QTR_IASC, SMFC_QTR_EIASC, SMFC_QTR_SORTFREE,
-    SMFC_QTR_NT, SMFC_QTR_BMM, SMFC_QTR_FIRST_ORDER, SMFC_QTR_WM
-} smfc_qtr_method;
+/* rules of one reducer call (keeps every sum of weights below 2^43) */
+#define SMFC_TR_MAX_RULES_Q 4096u
 
 /* one workspace element: a rule's consequent (negated for y_r), firings, index / selector */
 typedef struct {
-    int32_t x;
-    int32_t f_lo;
-    int32_t f_hi;
+    smfc_q x;
+    smfc_q f_lo;
+    smfc_q f_hi;
     uint32_t lam;
-} smfc_qtr_slot;
+} smfc_tr_slot_q;
 
-#define SMFC_QTR_WORK(n) ((size_t)(n))
+/* smfc_tr_slot_q elements of workspace the fixed-point reducers need for n rules */
+#define SMFC_TR_WORK_Q(n) ((size_t)(n))
+#if defined(SMFC_NUMERIC_FIXED)
+/* workspace elements of the configured arithmetic's reducer (smfc_tr.h in float builds) */
+#define SMFC_TR_WORK(n) SMFC_TR_WORK_Q(n)
+#endif
 
 /* type-reduced interval [*y_l, *y_r] of n rules with method m (q: the BMM weight, Q2.30) */
-int smfc_qtr_reduce(smfc_qtr_method m, const int32_t *c_lo, const int32_t *c_hi,
-                    const int32_t *f_lo, const int32_t *f_hi, size_t n, int32_t q,
-                    int32_t no_fire_l, int32_t no_fire_r, smfc_qtr_slot *work, int32_t *y_l,
-                    int32_t *y_r);
+int smfc_tr_reduce_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
+                     const smfc_q *f_lo, const smfc_q *f_hi, size_t n, smfc_q q,
+                     smfc_q no_fire_l, smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l,
+                     smfc_q *y_r);
 
 /* the four Wu-Mendel bounds {y_l lower, y_l upper, y_r lower, y_r upper} */
-int smfc_qtr_wm_bounds(const int32_t *c_lo, const int32_t *c_hi, const int32_t *f_lo,
-                       const int32_t *f_hi, size_t n, int32_t no_fire_l, int32_t no_fire_r,
-                       int32_t bounds[4]);
+int smfc_tr_wm_bounds_q(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
+                        const smfc_q *f_hi, size_t n, smfc_q no_fire_l, smfc_q no_fire_r,
+                        smfc_q bounds[4]);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* SMFC_TR_Q_H */

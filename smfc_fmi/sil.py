@@ -5,7 +5,7 @@ lockstep (see :mod:`smfc_fmi.sim.sil`); ``c_type_reducer(method, numeric)`` the 
 of c_runtime/ with the call signature of :func:`smfc_fmi.fuzzy.type_reduce`.
 """
 
-from .sil_tr import c_type_reducer
 from .sim.sil import Lockstep, SteppedController, reference_controller, sil_controller
+from .sim.sil_tr import c_type_reducer
 
 __all__ = ["Lockstep", "SteppedController", "c_type_reducer", "reference_controller", "sil_controller"]

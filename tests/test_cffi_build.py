@@ -273,10 +273,10 @@ def test_mf_kinds_match_reference(numeric: str, build_root: Path) -> None:
              "bell": rt.lib.SMFC_MF_BELL, "sigmoid": rt.lib.SMFC_MF_SIGMOID}
     for mf in MFS:
         low = mf.lower()
-        cmf = rt.ffi.new("smfc_mf *", {"kind": kinds[low["kind"]],
+        cmf = rt.ffi.new("smfc_mf_f *", {"kind": kinds[low["kind"]],
                                        "p": low["coeffs"] + [0.0] * (4 - len(low["coeffs"]))})
         for x in GRID:
-            want, got = mf_eval(low["kind"], low["coeffs"], x), rt.lib.smfc_mf_eval(cmf, x)
+            want, got = mf_eval(low["kind"], low["coeffs"], x), rt.lib.smfc_mf_eval_f(cmf, x)
             if math.isnan(want):
                 assert math.isnan(got), (low, x)
             elif numeric == "float64":

@@ -70,7 +70,7 @@ def test_render_is_deterministic_and_complete(kind: str, numeric: str) -> None:
     assert "(4.11)" in c and "(4.13)" in c  # steps cite the book
     assert "%f" not in c
     if plan["fuzzy_systems"]:
-        assert f"static const smfc_t1_system {name}_gain_sys" in c
+        assert f"static const smfc_t1_system_f {name}_gain_sys" in c
 
 
 def test_write_controller_twice_gives_identical_bytes(tmp_path: Path) -> None:
@@ -134,11 +134,11 @@ def test_expressions_fully_parenthesised() -> None:
     assert c_expr(steps["s"]["expr"], "float64") == "((self->p.lam * sig_e) + sig_de)"
     assert c_expr(steps["u"]["expr"], "float32") == (
         "(((self->p.m_hat * self->p.l_hat) * self->p.l_hat) * (((in->ddtheta_d - (self->p.lam"
-        " * sig_de)) - ((self->p.g_hat / self->p.l_hat) * smfc_sin(in->theta))) - (self->x.K_hat"
-        " * smfc_sign(sig_s))))")
+        " * sig_de)) - ((self->p.g_hat / self->p.l_hat) * smfc_sin_f(in->theta))) - (self->x.K_hat"
+        " * smfc_sign_f(sig_s))))")
     assert c_expr(["neg", ["num", -2.0]], "float32") == "(-(-2.0f))"
     assert c_expr(["clip", ["in", "a"], ["num", 0.0], ["num", 1.0]], "float64") == \
-        "smfc_clip(in->a, 0.0, 1.0)"
+        "smfc_clip_f(in->a, 0.0, 1.0)"
     with pytest.raises(DescriptionError):
         c_expr(["pow", ["num", 1.0], ["num", 2.0]], "float64")
 
@@ -153,7 +153,7 @@ def test_render_time_limits() -> None:
     c.output("y", c.signal("y", fs(x)))
     with pytest.raises(DescriptionError, match="SMFC_MAX_MFS_PER_INPUT"):
         render_controller(c.lower(), "float64")
-    header = (runtime_dir() / "smfc_fuzzy.h").read_text()
+    header = (runtime_dir() / "smfc_runtime.h").read_text()
     for macro in ("SMFC_MAX_INPUTS", "SMFC_MAX_MFS_PER_INPUT"):
         m = re.search(rf"#define {macro} (\d+)", header)
         assert m is not None and int(m.group(1)) == getattr(render_mod, macro)
@@ -174,7 +174,7 @@ def test_strict_compile(kind: str, numeric: str, cc: str, tmp_path: Path) -> Non
 def _run_fixed(plan, numeric: str, out: Path) -> list[list[float]]:
     write_controller(plan, numeric, out)
     cc = "cc" if shutil.which("cc") else "gcc"
-    subprocess.run(f"{cc} -std=c99 *.c -lm -o main", shell=True, cwd=out, check=True)
+    subprocess.run(f"{cc} -std=c99 -ffp-contract=off *.c -lm -o main", shell=True, cwd=out, check=True)
     text = subprocess.run([str(out / "main")], capture_output=True, text=True, check=True).stdout
     return [[float(v) for v in line.split()] for line in text.splitlines()]
 

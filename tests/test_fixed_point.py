@@ -60,7 +60,7 @@ EXP_LSB, EXP_REL = 1.0, 4e-9
 TANH_LSB = 2.0
 SQRT_LSB = DIV_LSB = 0.5
 MF_LSB = 2.0           # Q2.30 grades vs float64 at the quantized input, + slope term below
-#: log2 (smfc_q_log2u) in LSB of Q32.32, for every integer 1 <= v < 2^32
+#: log2 (smfc_log2u_q) in LSB of Q32.32, for every integer 1 <= v < 2^32
 LOG2_LSB = 1.1
 #: pow(x, p) = 2^(p log2 x): 1 LSB of the result format + relative 2e-9 (exp2n: 1 LSB of Q2.30
 #: in (1/2, 1]) + p 2e-10 (the log2 error, ln2 1.1 2^-32, times p)
@@ -69,7 +69,7 @@ POW_LSB, POW_REL, POW_REL_P = 1.0, 2e-9, 2e-10
 #: through the logistic's slope ln2/4, exp2n, one rounding) plus the slope term of MF_LSB (the
 #: centre c rounded to the input's grid)
 BELL_LSB, BELL_PER_2B = 1.5, 1.0 / 16.0
-F32_ULP = {"smfc_expf": 1.5, "smfc_sinf": 2.0, "smfc_cosf": 2.0, "smfc_tanhf": 3.0}
+F32_ULP = {"smfc_exp_f32": 1.5, "smfc_sin_f32": 2.0, "smfc_cos_f32": 2.0, "smfc_tanh_f32": 3.0}
 #: controller outputs vs the float64 reference on the same (quantized) inputs, closed loop,
 #: in LSB of each output's own format; steps where |s| is within SIGN_LSB LSB of 0 may
 #: flip sign(s) (as float32 does) and are counted separately (at most SIGN_STEPS)
@@ -111,7 +111,7 @@ def test_formats_come_from_the_plan(tmp_path: Path) -> None:
     assert f"#define {name}_FRAC_IN_theta 28" in h and f"#define {name}_FRAC_OUT_u 16" in h
     for proto in (f"unsigned {name}_step({name}_t *self, const {name}_inputs_t *in, "
                   f"{name}_outputs_t *out);",
-                  f"unsigned {name}_step_v({name}_t *self, const smfc_real *in, smfc_real *out);"):
+                  f"unsigned {name}_step_v({name}_t *self, const smfc_q *in, smfc_q *out);"):
         assert proto in h
     code = [re.sub(r"/\*.*?\*/", "", files[f]) for f in (f"{name}.c", f"{name}.h")]
     assert not any(re.search(r"\b(double|float)\b", t) for t in code)  # target files: integers only
@@ -139,24 +139,24 @@ def test_strict_compile_fixed(cc: str, tmp_path: Path) -> None:
 # -- saturating arithmetic -----------------------------------------------------------------------
 def test_saturation_and_rounding_rules(rt) -> None:
     L = rt.lib
-    assert L.smfc_q_add(QMAX, 0, QMAX, 0, 0) == QMAX
-    assert L.smfc_q_sub(-QMAX, 0, QMAX, 0, 0) == -QMAX
-    assert L.smfc_q_mul(QMAX, QMAX, 0) == QMAX and L.smfc_q_mul(QMAX, -QMAX, 0) == -QMAX
-    assert L.smfc_q_mul(QMAX, QMAX, 62) == 1  # (2^31-1)^2 / 2^62 = 0.99999... -> 1
-    assert L.smfc_q_neg(-(2**31)) == QMAX and L.smfc_q_abs(-(2**31)) == QMAX  # no overflow
-    assert L.smfc_q_neg(-QMAX) == QMAX
+    assert L.smfc_add_q(QMAX, 0, QMAX, 0, 0) == QMAX
+    assert L.smfc_sub_q(-QMAX, 0, QMAX, 0, 0) == -QMAX
+    assert L.smfc_mul_q(QMAX, QMAX, 0) == QMAX and L.smfc_mul_q(QMAX, -QMAX, 0) == -QMAX
+    assert L.smfc_mul_q(QMAX, QMAX, 62) == 1  # (2^31-1)^2 / 2^62 = 0.99999... -> 1
+    assert L.smfc_neg_q(-(2**31)) == QMAX and L.smfc_abs_q(-(2**31)) == QMAX  # no overflow
+    assert L.smfc_neg_q(-QMAX) == QMAX
     # round to nearest, ties up: 1.5 -> 2, -1.5 -> -1, 2.5 -> 3, -2.5 -> -2
-    assert [L.smfc_q_rs(v, 1) for v in (3, -3, 5, -5, 1, -1)] == [2, -1, 3, -2, 1, 0]
-    assert L.smfc_q_cvt(1 << 30, 14) == 1 << 16 and L.smfc_q_cvt(1 << 16, -14) == 1 << 30
-    assert L.smfc_q_cvt(1 << 20, -20) == QMAX and L.smfc_q_cvt(-(1 << 20), -20) == -QMAX
-    assert L.smfc_q_sign(5, 1 << 30) == 1 << 30 and L.smfc_q_sign(0, 1 << 30) == 0
-    assert L.smfc_q_sat1(3 << 16, 1 << 16, -14) == 1 << 30
-    assert L.smfc_q_clip(QMAX, 0, 0, 0, 5 << 27, 0, 0) == 5 << 27
+    assert [L.smfc_rescale_q(v, 1) for v in (3, -3, 5, -5, 1, -1)] == [2, -1, 3, -2, 1, 0]
+    assert L.smfc_cvt_q(1 << 30, 14) == 1 << 16 and L.smfc_cvt_q(1 << 16, -14) == 1 << 30
+    assert L.smfc_cvt_q(1 << 20, -20) == QMAX and L.smfc_cvt_q(-(1 << 20), -20) == -QMAX
+    assert L.smfc_sign_q(5, 1 << 30) == 1 << 30 and L.smfc_sign_q(0, 1 << 30) == 0
+    assert L.smfc_sat_q(3 << 16, 1 << 16, -14) == 1 << 30
+    assert L.smfc_clip_q(QMAX, 0, 0, 0, 5 << 27, 0, 0) == 5 << 27
     # guarded division: x/0 saturates by the sign of x, 0/0 = 0
-    assert (L.smfc_q_div(7, 0, 16), L.smfc_q_div(-7, 0, 16), L.smfc_q_div(0, 0, 16)) == \
+    assert (L.smfc_div_q(7, 0, 16), L.smfc_div_q(-7, 0, 16), L.smfc_div_q(0, 0, 16)) == \
         (QMAX, -QMAX, 0)
-    assert L.smfc_q_div(QMAX, 1, 60) == QMAX and L.smfc_q_div(-QMAX, 3, 60) == -QMAX
-    assert L.smfc_q_sqrt(-5, 16, 16) == 0 and L.smfc_q_sqrt(0, 16, 16) == 0
+    assert L.smfc_div_q(QMAX, 1, 60) == QMAX and L.smfc_div_q(-QMAX, 3, 60) == -QMAX
+    assert L.smfc_sqrt_q(-5, 16, 16) == 0 and L.smfc_sqrt_q(0, 16, 16) == 0
 
 
 def test_division_within_half_lsb(rt) -> None:
@@ -171,7 +171,7 @@ def test_division_within_half_lsb(rt) -> None:
         if b == 0:
             continue
         exact = a / 2.0**fa / (b / 2.0**fb) * 2.0**fr
-        got = rt.lib.smfc_q_div(a, b, k)
+        got = rt.lib.smfc_div_q(a, b, k)
         if abs(exact) < QMAX - 1:
             worst = max(worst, abs(got - exact))
         else:
@@ -189,32 +189,32 @@ def test_sin_cos_lsb(rt, fa: int) -> None:
     for x in xs:
         r = _q(x, fa)
         v = r / 2.0**fa
-        worst = max(worst, abs(rt.lib.smfc_q_sin(r, fa) - math.sin(v) * ONE30),
-                    abs(rt.lib.smfc_q_cos(r, fa) - math.cos(v) * ONE30))
+        worst = max(worst, abs(rt.lib.smfc_sin_q(r, fa) - math.sin(v) * ONE30),
+                    abs(rt.lib.smfc_cos_q(r, fa) - math.cos(v) * ONE30))
     assert worst <= SIN_COS_LSB, worst
 
 
 def test_exp_family_lsb(rt) -> None:
     L = rt.lib
-    w = max(abs(L.smfc_q_exp2n(t) - 2.0 ** (-t / 2**32) * ONE30)
+    w = max(abs(L.smfc_exp2n_q(t) - 2.0 ** (-t / 2**32) * ONE30)
             for t in [RNG.randint(0, 33 << 32) for _ in range(20000)] + [0, 1, 2**32 - 1])
     assert w <= EXP2N_LSB, w
-    assert L.smfc_q_exp2n(2**64 - 1) == 0 and L.smfc_q_exp2n(0) == 1 << 30
+    assert L.smfc_exp2n_q(2**64 - 1) == 0 and L.smfc_exp2n_q(0) == 1 << 30
     for fa, fr, lo, hi in ((16, 16, -30.0, 10.39), (16, 30, -25.0, 0.69), (24, 20, -10.0, 6.9),
                            (28, 28, -7.9, 1.38)):
         for _ in range(5000):
             r = _q(RNG.uniform(lo, hi), fa)
             want = math.exp(r / 2.0**fa) * 2.0**fr
-            assert abs(L.smfc_q_exp(r, fa, fr) - want) <= EXP_LSB + EXP_REL * want, (fa, fr, r)
-    assert L.smfc_q_exp(_q(11.0, 16), 16, 16) == QMAX  # e^11 > 32768: saturates
-    assert L.smfc_q_exp(-QMAX, 16, 30) == 0
-    w = max(abs(L.smfc_q_tanh(r, 24) - math.tanh(r / 2**24) * ONE30)
+            assert abs(L.smfc_exp_q(r, fa, fr) - want) <= EXP_LSB + EXP_REL * want, (fa, fr, r)
+    assert L.smfc_exp_q(_q(11.0, 16), 16, 16) == QMAX  # e^11 > 32768: saturates
+    assert L.smfc_exp_q(-QMAX, 16, 30) == 0
+    w = max(abs(L.smfc_tanh_q(r, 24) - math.tanh(r / 2**24) * ONE30)
             for r in [_q(RNG.uniform(-20, 20), 24) for _ in range(20000)])
     assert w <= TANH_LSB, w
     for fa, fr in ((16, 16), (16, 23), (30, 30), (20, 8)):
         for _ in range(3000):
             r = RNG.randint(1, QMAX)
-            assert abs(L.smfc_q_sqrt(r, fa, fr) - math.sqrt(r / 2.0**fa) * 2.0**fr) <= \
+            assert abs(L.smfc_sqrt_q(r, fa, fr) - math.sqrt(r / 2.0**fa) * 2.0**fr) <= \
                 SQRT_LSB + 1e-6
 
 
@@ -229,9 +229,8 @@ def _qmf(rt, mf, fs_range=(-5.0, 5.0)):
     q = fuzzy_system(fs.lower())
     inp = q["inputs"][0]
     m = inp["mfs"][0]
-    kinds = {"SMFC_QMF_TRAP": 0, "SMFC_QMF_LSHOULDER": 1, "SMFC_QMF_RSHOULDER": 2,
-             "SMFC_QMF_GAUSS": 3, "SMFC_QMF_SIGMOID": 5}
-    return rt.ffi.new("smfc_qmf *", {"kind": kinds[m["kind"]], "p": m["p"], "sh": m["sh"]}), \
+    kind = getattr(rt.lib, m["kind"])  # the enumerator's value from c_runtime/smfc_enums.h
+    return rt.ffi.new("smfc_mf_q *", {"kind": kind, "p": m["p"], "sh": m["sh"]}), \
         inp["frac"]
 
 
@@ -254,34 +253,35 @@ def test_mf_grades_lsb_and_tails(rt, mf) -> None:
                                                          for _ in range(2000)]:
         r = _q(x, fx)
         want = mf_eval(low["kind"], low["coeffs"], r / 2.0**fx) * ONE30
-        got = rt.lib.smfc_qmf_eval(cmf, r)
+        got = rt.lib.smfc_mf_eval_q(cmf, r)
         assert 0 <= got <= 1 << 30
         worst = max(worst, abs(got - want))
     assert worst <= _mf_bound(low, fx), (worst, _mf_bound(low, fx))
     # at and beyond the format: saturated inputs, far Gaussian tails give exactly 0 (float64
     # still has exp(-w) > 0 there: the grade underflows in fixed point first, as documented)
     for r in (QMAX, -QMAX, -(2**31)):
-        got = rt.lib.smfc_qmf_eval(cmf, r)
+        got = rt.lib.smfc_mf_eval_q(cmf, r)
         want = mf_eval(low["kind"], low["coeffs"], r / 2.0**fx) * ONE30
         assert abs(got - want) <= _mf_bound(low, fx)
     if low["kind"] == "gauss":
         m, k = low["coeffs"]
         d = math.sqrt(21.6 / k)  # exp(-21.6) * 2^30 = 0.44 LSB: rounds to 0
-        assert rt.lib.smfc_qmf_eval(cmf, _q(m + d, fx)) == 0
+        assert rt.lib.smfc_mf_eval_q(cmf, _q(m + d, fx)) == 0
         assert mf_eval("gauss", low["coeffs"], m + d) > 0.0
 
 
 # -- log2, pow and the generalized bell ------------------------------------------------------------
 _POW_CDEF = """
-typedef struct { int kind; int32_t p[4]; uint8_t sh[2]; } smfc_qmf;
-int32_t smfc_qmf_eval(const smfc_qmf *mf, int32_t x);
-int32_t smfc_q_exp2n(uint64_t t);
-int32_t smfc_q_logistic2(int64_t t);
-uint32_t smfc_q_recip31(uint32_t a);
-uint64_t smfc_q_log2u(uint32_t v);
-int64_t smfc_q_log2(int32_t a, unsigned fa);
-int64_t smfc_q_mul_log2(int64_t l, uint32_t p, unsigned fp, int64_t lim);
-int32_t smfc_q_pow(int32_t a, unsigned fa, int32_t p, unsigned fp, unsigned fr);
+typedef int32_t smfc_q;
+typedef struct { int kind; smfc_q p[4]; uint8_t sh[2]; } smfc_mf_q;
+smfc_q smfc_mf_eval_q(const smfc_mf_q *mf, smfc_q x);
+smfc_q smfc_exp2n_q(uint64_t t);
+smfc_q smfc_logistic2_q(int64_t t);
+uint32_t smfc_recip31_q(uint32_t a);
+uint64_t smfc_log2u_q(uint32_t v);
+int64_t smfc_log2_q(smfc_q a, unsigned fa);
+int64_t smfc_mul_log2_q(int64_t l, uint32_t p, unsigned fp, int64_t lim);
+smfc_q smfc_pow_q(smfc_q a, unsigned fa, smfc_q p, unsigned fp, unsigned fr);
 """
 BELL_EXPONENTS = (1.0, 2.0, 4.0, 7.3, 20.0)  # 2b
 
@@ -289,7 +289,8 @@ BELL_EXPONENTS = (1.0, 2.0, 4.0, 7.3, 20.0)  # 2b
 @pytest.fixture(scope="module")
 def pw(build_root: Path):
     """smfc_fix + smfc_fuzzy_q with the log2/pow entry points declared."""
-    names = ("smfc_runtime.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h", "smfc_fuzzy_q.c")
+    names = ("smfc_runtime.h", "smfc_enums.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h",
+             "smfc_fuzzy_q.c")
     return cffi_build.build_runtime_module("pow_q", "q16.16", names, _POW_CDEF,
                                            ["smfc_fuzzy_q.h"], build_root=build_root)
 
@@ -299,22 +300,22 @@ def test_log2_and_pow_lsb(pw) -> None:
     vs = [1, 2, 3, 5, 7, 15, 16, 17, 255, 256, 257, QMAX, 2**31, 2**32 - 1]
     vs += [RNG.randint(1, 2**32 - 1) for _ in range(20000)]
     vs += [RNG.randint(1, 2 ** RNG.randint(1, 32)) for _ in range(20000)]
-    w = max(abs(L.smfc_q_log2u(v) - math.log2(v) * 2.0**32) for v in vs)
+    w = max(abs(L.smfc_log2u_q(v) - math.log2(v) * 2.0**32) for v in vs)
     assert w <= LOG2_LSB, w  # (float64 log2 is good to 2^-52 relative: < 0.01 LSB here)
-    assert L.smfc_q_log2u(1) == 0 and L.smfc_q_log2u(1 << 20) == 20 << 32
-    assert L.smfc_q_log2(1 << 16, 16) == 0 and L.smfc_q_log2(3 << 20, 21) == \
-        L.smfc_q_log2u(3) - (1 << 32)
+    assert L.smfc_log2u_q(1) == 0 and L.smfc_log2u_q(1 << 20) == 20 << 32
+    assert L.smfc_log2_q(1 << 16, 16) == 0 and L.smfc_log2_q(3 << 20, 21) == \
+        L.smfc_log2u_q(3) - (1 << 32)
     # log2(0) and of negatives: a saturating -inf; pow(0, p > 0) = 0, p = 0 gives 1
     for a in (0, -1, -QMAX, -(2**31)):
-        assert L.smfc_q_log2(a, 16) == -(1 << 62)
-        assert L.smfc_q_pow(a, 16, 3 << 16, 16, 16) == 0
-    assert L.smfc_q_pow(0, 16, 0, 16, 30) == 1 << 30
-    assert L.smfc_q_pow(0, 16, -(1 << 16), 16, 16) == QMAX
+        assert L.smfc_log2_q(a, 16) == -(1 << 62)
+        assert L.smfc_pow_q(a, 16, 3 << 16, 16, 16) == 0
+    assert L.smfc_pow_q(0, 16, 0, 16, 30) == 1 << 30
+    assert L.smfc_pow_q(0, 16, -(1 << 16), 16, 16) == QMAX
     # p log2 x never overflows: any l, any p, clamped to lim
     lim = 64 << 32
     for l_ in (2**63 - 1, -(2**63), -(1 << 62), 1 << 40, -(1 << 40)):
         for p, fp in ((2**32 - 1, 0), (2**31 - 1, 62), (1, 0), (5 << 28, 28)):
-            got = L.smfc_q_mul_log2(l_, p, fp, lim)
+            got = L.smfc_mul_log2_q(l_, p, fp, lim)
             want = max(-lim, min(lim, l_ * p / 2.0**fp))
             assert abs(got - want) <= 1.0 + 1e-12 * abs(want), (l_, p, fp)
     worst = 0.0
@@ -326,7 +327,7 @@ def test_log2_and_pow_lsb(pw) -> None:
         a = _q(x, fa)
         pr = _q(p, fp)
         want = (a / 2.0**fa) ** (pr / 2.0**fp) * 2.0**fr
-        got = L.smfc_q_pow(a, fa, pr, fp, fr)
+        got = L.smfc_pow_q(a, fa, pr, fp, fr)
         if want >= QMAX:
             assert got == QMAX
             continue
@@ -336,19 +337,19 @@ def test_log2_and_pow_lsb(pw) -> None:
 
 
 def test_logistic_is_division_free_and_unchanged(pw) -> None:
-    """smfc_q_logistic2 (sigmoid, tanh, Bell) divides by a reciprocal and an exact remainder
+    """smfc_logistic2_q (sigmoid, tanh, Bell) divides by a reciprocal and an exact remainder
     correction: bit for bit the correctly rounded n / (2^30 + e) of the 64-bit division."""
     L = pw.lib
     ts = [RNG.randint(-(34 << 32), 34 << 32) for _ in range(30000)]
     ts += [RNG.randint(-(1 << 33), 1 << 33) for _ in range(10000)] + [0, 1, -1, 2**63 - 1, -(2**63)]
     for t in ts:
         c = max(-(32 << 32), min(t, 32 << 32))
-        e = L.smfc_q_exp2n(abs(c))
+        e = L.smfc_exp2n_q(abs(c))
         n, d = (e << 30 if c >= 0 else 1 << 60), (1 << 30) + e
         q, r = divmod(n, d)
-        assert L.smfc_q_logistic2(t) == q + (2 * r >= d), t
+        assert L.smfc_logistic2_q(t) == q + (2 * r >= d), t
     for a in [2**31, 2**32 - 1] + [RNG.randint(2**31, 2**32 - 1) for _ in range(20000)]:
-        assert abs(L.smfc_q_recip31(a) - 2.0**63 / a) <= 2.0**-30 * 2.0**63 / a + 1, a
+        assert abs(L.smfc_recip31_q(a) - 2.0**63 / a) <= 2.0**-30 * 2.0**63 / a + 1, a
 
 
 def _bell_slope(ia: float, p: float) -> float:
@@ -365,7 +366,7 @@ def test_bell_grades_lsb(pw, p2b: float, a: float, c: float) -> None:
     fs = FuzzySystem("one", [Variable("x", (-5.0, 5.0), {"A": mf})], [Rule(("A",), 1.0)])
     m = fuzzy_system(fs.lower())["inputs"][0]
     fx = m["frac"]
-    cmf = pw.ffi.new("smfc_qmf *", {"kind": 4, "p": m["mfs"][0]["p"], "sh": m["mfs"][0]["sh"]})
+    cmf = pw.ffi.new("smfc_mf_q *", {"kind": 4, "p": m["mfs"][0]["p"], "sh": m["mfs"][0]["sh"]})
     lim = QMAX / 2.0**fx
     # centre, shoulders (r = 1: grade 1/2), near the centre, the tails, at and beyond the range
     ts = [0.0, 1e-9, 1e-6, 1e-3, 0.1, 0.5, 0.9, 0.99, 1.0, 1.01, 1.1, 2.0, 5.0, 10.0, 100.0, 1e4]
@@ -376,14 +377,14 @@ def test_bell_grades_lsb(pw, p2b: float, a: float, c: float) -> None:
     raws = [_q(x, fx) for x in xs] + [QMAX, -QMAX, -(2**31)]
     for r in raws:
         want = mf_eval("bell", low["coeffs"], r / 2.0**fx) * ONE30
-        got = pw.lib.smfc_qmf_eval(cmf, r)
+        got = pw.lib.smfc_mf_eval_q(cmf, r)
         assert 0 <= got <= 1 << 30
         worst = max(worst, abs(got - want))
     assert worst <= bound, (worst, bound)
-    assert pw.lib.smfc_qmf_eval(cmf, m["mfs"][0]["p"][0]) == 1 << 30  # the (rounded) centre
+    assert pw.lib.smfc_mf_eval_q(cmf, m["mfs"][0]["p"][0]) == 1 << 30  # the (rounded) centre
     if c == 0.0:  # centre on the grid: the arithmetic alone
         assert worst <= BELL_LSB + BELL_PER_2B * p2b, worst
-        assert pw.lib.smfc_qmf_eval(cmf, 0) == 1 << 30
+        assert pw.lib.smfc_mf_eval_q(cmf, 0) == 1 << 30
 
 
 def _bell_plan():
@@ -414,7 +415,7 @@ def test_bell_controller_in_fixed_point(build_root: Path, tmp_path: Path) -> Non
     """A type-1 Bell system renders in q16.16, compiles strictly and agrees with float64."""
     plan = _bell_plan()
     files = render_controller(plan, "q16.16")
-    assert files["qbell.c"].count("SMFC_QMF_BELL") == 5
+    assert files["qbell.c"].count("SMFC_MF_BELL") == 5
     rep = formats(plan)
     fy = rep["fuzzy_systems"]["b"]["output"]["frac"]
     c, ref = build_controller(plan, "q16.16", build_root=build_root), ReferenceController(plan)
@@ -601,10 +602,10 @@ def _ulp(x: float) -> float:
     return float(np.spacing(np.float32(abs(x)))) if x != 0 else 1.4e-45
 
 
-@pytest.mark.parametrize("fn,ref,lo,hi", [("smfc_expf", math.exp, -87.0, 88.0),
-                                          ("smfc_sinf", math.sin, -200.0, 200.0),
-                                          ("smfc_cosf", math.cos, -200.0, 200.0),
-                                          ("smfc_tanhf", math.tanh, -10.0, 10.0)])
+@pytest.mark.parametrize("fn,ref,lo,hi", [("smfc_exp_f32", math.exp, -87.0, 88.0),
+                                          ("smfc_sin_f32", math.sin, -200.0, 200.0),
+                                          ("smfc_cos_f32", math.cos, -200.0, 200.0),
+                                          ("smfc_tanh_f32", math.tanh, -10.0, 10.0)])
 def test_float32_math_ulp(rt, fn: str, ref, lo: float, hi: float) -> None:
     f = getattr(rt.lib, fn)
     xs = [float(np.float32(RNG.uniform(lo, hi))) for _ in range(20000)]
@@ -619,14 +620,14 @@ def test_float32_sqrt_is_correctly_rounded_and_specials(rt) -> None:
     xs = np.frombuffer(np.random.default_rng(5).integers(0, 0x7F800000, 20000, dtype=np.uint32)
                        .tobytes(), dtype=np.float32)
     for x in xs:
-        assert L.smfc_sqrtf(float(x)) == float(np.sqrt(x)), x
-    assert math.isnan(L.smfc_sqrtf(-1.0)) and L.smfc_sqrtf(math.inf) == math.inf
-    assert L.smfc_expf(89.0) == math.inf and L.smfc_expf(-104.0) == 0.0
-    assert L.smfc_expf(-100.0) > 0.0  # subnormal result
-    assert math.isnan(L.smfc_sinf(math.inf)) and L.smfc_tanhf(30.0) == 1.0
-    assert L.smfc_powf(0.0, 2.0) == 0.0 and L.smfc_powf(2.0, 10.0) == 1024.0
+        assert L.smfc_sqrt_f32(float(x)) == float(np.sqrt(x)), x
+    assert math.isnan(L.smfc_sqrt_f32(-1.0)) and L.smfc_sqrt_f32(math.inf) == math.inf
+    assert L.smfc_exp_f32(89.0) == math.inf and L.smfc_exp_f32(-104.0) == 0.0
+    assert L.smfc_exp_f32(-100.0) > 0.0  # subnormal result
+    assert math.isnan(L.smfc_sin_f32(math.inf)) and L.smfc_tanh_f32(30.0) == 1.0
+    assert L.smfc_pow_f32(0.0, 2.0) == 0.0 and L.smfc_pow_f32(2.0, 10.0) == 1024.0
     for _ in range(5000):
         x, y = float(np.float32(RNG.uniform(0.0, 5.0))), float(np.float32(RNG.uniform(0.1, 8.0)))
         e = x**y
         if e > 1e-30:
-            assert abs(L.smfc_powf(x, y) - e) <= 2.0**-17 * e
+            assert abs(L.smfc_pow_f32(x, y) - e) <= 2.0**-17 * e

@@ -77,27 +77,22 @@ H_LSB = 4.0
 TSK_LSB = 2.0
 
 _CDEF = """
-typedef enum { SMFC_QMF_TRAP = 0, SMFC_QMF_LSHOULDER = 1, SMFC_QMF_RSHOULDER = 2,
-               SMFC_QMF_GAUSS = 3, SMFC_QMF_SIGMOID = 5, SMFC_QMF_IT2_GMEAN = 8,
-               SMFC_QMF_IT2_GSIGMA = 9, SMFC_QMF_IT2_TWIDTH = 10,
-               SMFC_QMF_IT2_TCENTRE = 11, SMFC_QMF_IT2_ELLIP = 12 } smfc_qmf_kind;
-typedef struct { smfc_qmf_kind kind; int32_t p[4]; uint8_t sh[2]; } smfc_qmf;
-typedef struct { int32_t x; int32_t f_lo; int32_t f_hi; uint32_t lam; } smfc_qtr_slot;
-void smfc_qit2_mf_eval(const smfc_qmf *mf, int32_t x, int32_t *lo, int32_t *hi);
-int smfc_qtr_reduce(int m, const int32_t *c_lo, const int32_t *c_hi, const int32_t *f_lo,
-                    const int32_t *f_hi, size_t n, int32_t q, int32_t no_fire_l,
-                    int32_t no_fire_r, smfc_qtr_slot *work, int32_t *y_l, int32_t *y_r);
-int smfc_qtr_wm_bounds(const int32_t *c_lo, const int32_t *c_hi, const int32_t *f_lo,
-                       const int32_t *f_hi, size_t n, int32_t no_fire_l, int32_t no_fire_r,
-                       int32_t bounds[4]);
-void smfc_qfzx_normalise(const int32_t *f, unsigned n, int32_t *h);
+typedef int32_t smfc_q;
+""" + cffi_build.ENUMS_CDEF + """
+typedef struct { smfc_mf_kind kind; smfc_q p[4]; uint8_t sh[2]; } smfc_mf_q;
+typedef struct { smfc_q x; smfc_q f_lo; smfc_q f_hi; uint32_t lam; } smfc_tr_slot_q;
+void smfc_it2_mf_eval_q(const smfc_mf_q *mf, smfc_q x, smfc_q *lo, smfc_q *hi);
+int smfc_tr_reduce_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
+                     const smfc_q *f_lo, const smfc_q *f_hi, size_t n, smfc_q q,
+                     smfc_q no_fire_l, smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l,
+                     smfc_q *y_r);
+int smfc_tr_wm_bounds_q(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
+                        const smfc_q *f_hi, size_t n, smfc_q no_fire_l, smfc_q no_fire_r,
+                        smfc_q bounds[4]);
+void smfc_normalise_q(const smfc_q *f, unsigned n, smfc_q *h);
 """
-_FILES = ("smfc_runtime.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h", "smfc_fuzzy_q.c",
-          "smfc_tr_q.h", "smfc_tr_q.c", "smfc_fzx_q.h", "smfc_fzx_q.c")
-_METHOD = {m: i for i, m in enumerate(("km", "ekm", "iasc", "eiasc", "sortfree", "nt", "bmm",
-                                       "first_order", "wm"))}
-_KIND = {"SMFC_QMF_IT2_GMEAN": 8, "SMFC_QMF_IT2_GSIGMA": 9, "SMFC_QMF_IT2_TWIDTH": 10,
-         "SMFC_QMF_IT2_TCENTRE": 11, "SMFC_QMF_IT2_ELLIP": 12, "SMFC_QMF_GAUSS": 3, "SMFC_QMF_TRAP": 0}
+_FILES = ("smfc_runtime.h", "smfc_enums.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h",
+          "smfc_fuzzy_q.c", "smfc_tr_q.h", "smfc_tr_q.c", "smfc_fzx_q.h", "smfc_fzx_q.c")
 
 
 @pytest.fixture(scope="module")
@@ -123,7 +118,8 @@ def _qit2(rt, mf):
     q = it2_system(fs.lower())
     inp = q["inputs"][0]
     m = inp["mfs"][0]
-    return rt.ffi.new("smfc_qmf *", {"kind": _KIND[m["kind"]], "p": m["p"], "sh": m["sh"]}), \
+    return rt.ffi.new("smfc_mf_q *", {"kind": getattr(rt.lib, m["kind"]), "p": m["p"],
+                                      "sh": m["sh"]}), \
         inp["frac"]
 
 
@@ -140,12 +136,12 @@ def test_it2_grades_lsb_and_tails(rt, mf) -> None:
     low = mf.lower()
     cmf, fx = _qit2(rt, mf)
     bound = MF_LSB + _slope(low) * 2.0 ** (29 - fx)
-    lo, hi = rt.ffi.new("int32_t *"), rt.ffi.new("int32_t *")
+    lo, hi = rt.ffi.new("smfc_q *"), rt.ffi.new("smfc_q *")
     lim = QMAX / 2.0**fx
     worst = 0.0
     xs = [-5.0 + 0.001 * i for i in range(10001)] + [RNG.uniform(-lim, lim) for _ in range(2000)]
     for r in [q_raw(x, fx) for x in xs] + [QMAX, -QMAX, -(2**31)]:
-        rt.lib.smfc_qit2_mf_eval(cmf, r, lo, hi)
+        rt.lib.smfc_it2_mf_eval_q(cmf, r, lo, hi)
         wl, wh = it2_mf_eval(low["kind"], low["coeffs"], r / 2.0**fx)
         assert 0 <= lo[0] <= hi[0] <= 1 << 30, r
         worst = max(worst, abs(lo[0] - wl * ONE30), abs(hi[0] - wh * ONE30))
@@ -153,7 +149,7 @@ def test_it2_grades_lsb_and_tails(rt, mf) -> None:
     if low["kind"] == "it2_gmean":  # far tail: 0 in fixed point, > 0 in float64 (documented)
         m1, m2, _, k = low["coeffs"]
         x = m2 + math.sqrt(21.6 / k)
-        rt.lib.smfc_qit2_mf_eval(cmf, q_raw(x, fx), lo, hi)
+        rt.lib.smfc_it2_mf_eval_q(cmf, q_raw(x, fx), lo, hi)
         assert lo[0] == 0 and hi[0] == 0 and it2_mf_eval(low["kind"], low["coeffs"], x)[1] > 0
 
 
@@ -190,28 +186,28 @@ def test_it2_elliptic_grades_lsb(rt, a: float, c: float, d: float) -> None:
           100.0]
     xs = [cq + s * dq * t for t in ts for s in (1, -1)]
     xs += [-5.0 + i * 5e-4 for i in range(20001)] + [RNG.uniform(-lim, lim) for _ in range(2000)]
-    lo, hi = rt.ffi.new("int32_t *"), rt.ffi.new("int32_t *")
+    lo, hi = rt.ffi.new("smfc_q *"), rt.ffi.new("smfc_q *")
     worst = [0.0, 0.0]
     for raw in [q_raw(x, fx) for x in xs] + [QMAX, -QMAX, -(2**31)]:
         v = raw / 2.0**fx
         want = it2_mf_eval("it2_ellip", coeffs, v)
-        rt.lib.smfc_qit2_mf_eval(cmf, raw, lo, hi)
+        rt.lib.smfc_it2_mf_eval_q(cmf, raw, lo, hi)
         assert 0 <= lo[0] <= hi[0] <= 1 << 30
         r = abs(v - cq) / dq
         for i, (got, ai) in enumerate(((lo[0], a2), (hi[0], a1))):
             worst[i] = max(worst[i], abs(got - want[i] * ONE30) / _ellip_bound(r, ai))
     assert max(worst) <= 1.0, worst
-    rt.lib.smfc_qit2_mf_eval(cmf, cmf.p[0], lo, hi)  # the centre: (1 - 0)^(1/a) = 1
+    rt.lib.smfc_it2_mf_eval_q(cmf, cmf.p[0], lo, hi)  # the centre: (1 - 0)^(1/a) = 1
     assert lo[0] == hi[0] == 1 << 30
     for edge in (cmf.p[0] + cmf.p[1], cmf.p[0] - cmf.p[1], cmf.p[0] + 2 * cmf.p[1]):
-        rt.lib.smfc_qit2_mf_eval(cmf, edge, lo, hi)  # r >= 1: 0, as the reference
+        rt.lib.smfc_it2_mf_eval_q(cmf, edge, lo, hi)  # r >= 1: 0, as the reference
         assert lo[0] == hi[0] == 0
 
 
 def test_bell_and_elliptic_render_in_fixed_point() -> None:
     """Bell (type-1 and inside an IT2 system) and it2_ellip are no longer refused."""
-    for mf, what in ((IT2Elliptic(0.0, 1.0, 2.0, 0.5), "SMFC_QMF_IT2_ELLIP"),
-                     (Bell(0.5, 2.0, 0.0), "SMFC_QMF_BELL")):
+    for mf, what in ((IT2Elliptic(0.0, 1.0, 2.0, 0.5), "SMFC_MF_IT2_ELLIP"),
+                     (Bell(0.5, 2.0, 0.0), "SMFC_MF_BELL")):
         fs = IT2FuzzySystem("e", [Variable("x", (-1.0, 1.0), {"A": mf})], [Rule(("A",), 1.0)])
         c = Controller("pw", 0.01)
         c.output("y", c.signal("y", fs(c.input("x"))))
@@ -243,7 +239,7 @@ def _ellip_plan():
 
 def test_elliptic_controller_in_fixed_point(root: Path, tmp_path: Path) -> None:
     plan = _ellip_plan()
-    assert render_controller(plan, "q16.16")["qellip.c"].count("SMFC_QMF_IT2_ELLIP") == 5
+    assert render_controller(plan, "q16.16")["qellip.c"].count("SMFC_MF_IT2_ELLIP") == 5
     rep = formats(plan)
     fy = rep["fuzzy_systems"]["el"]["output"]["frac"]
     c, ref = build_controller(plan, "q16.16", build_root=root), ReferenceController(plan)
@@ -291,16 +287,19 @@ def test_bell_and_elliptic_cross_compile_for_cortex_m3(tmp_path: Path) -> None:
                                [d])
         assert objs
     src = (runtime_dir() / "smfc_fix.c").read_text()
-    body = src[src.index("uint32_t smfc_q_recip31"):src.index("/* sin(p * pi/2")]  # .. pow
+    body = src[src.index("uint32_t smfc_recip31_q"):src.index("/* sin(p * pi/2")]  # .. pow
     hot = re.sub(r"/\*.*?\*/", "", body, flags=re.S).replace("/ 2u", "")  # (a shift)
-    assert "smfc_q_pow" in hot and " / " not in hot and "%" not in hot
+    assert "smfc_pow_q" in hot and " / " not in hot and "%" not in hot
+    seen = set()
     for f in ("smfc_fuzzy_q.c", "smfc_fzx_q.c"):  # the Bell and elliptic grades
         text = (runtime_dir() / f).read_text()
-        for fn in ("int32_t smfc_qbell", "static int32_t qellip"):
+        for fn in ("smfc_q smfc_bell_q(", "static smfc_q ellip("):
             if fn in text:
+                seen.add(fn)
                 part = text[text.index(fn):]
                 part = re.sub(r"/\*.*?\*/", "", part[:part.index("\n}\n")], flags=re.S)
                 assert " / " not in part and "%" not in part, fn
+    assert len(seen) == 2, seen
 
 
 def _ellip_slack(fs: IT2System, u, fy: int) -> float:
@@ -335,9 +334,10 @@ def _case(n: int, frac: int, rng: random.Random, tiny: bool = False):
 
 def _reduce(rt, m: str, cl, ch, fl, fh, q: int = 1 << 29, nf: int = 7):
     n = len(cl)
-    work = rt.ffi.new("smfc_qtr_slot[]", max(n, 1))
-    yl, yr = rt.ffi.new("int32_t *"), rt.ffi.new("int32_t *")
-    rc = rt.lib.smfc_qtr_reduce(_METHOD[m], cl, ch, fl, fh, n, q, nf, -nf, work, yl, yr)
+    work = rt.ffi.new("smfc_tr_slot_q[]", max(n, 1))
+    yl, yr = rt.ffi.new("smfc_q *"), rt.ffi.new("smfc_q *")
+    method = getattr(rt.lib, f"SMFC_TR_{m.upper()}")  # the enumerator's value from smfc_enums.h
+    rc = rt.lib.smfc_tr_reduce_q(method, cl, ch, fl, fh, n, q, nf, -nf, work, yl, yr)
     return rc, yl[0], yr[0]
 
 
@@ -368,12 +368,12 @@ def test_reducers_lsb_vs_float64_and_exact_methods_agree(rt) -> None:
 
 def test_wm_bounds_lsb(rt) -> None:
     rng = random.Random(11)
-    b = rt.ffi.new("int32_t[4]")
+    b = rt.ffi.new("smfc_q[4]")
     worst = 0.0
     for _ in range(300):
         n, frac = rng.choice([2, 5, 25]), 26
         cl, ch, fl, fh = _case(n, frac, rng)
-        assert rt.lib.smfc_qtr_wm_bounds(cl, ch, fl, fh, n, 0, 0, b) == 0
+        assert rt.lib.smfc_tr_wm_bounds_q(cl, ch, fl, fh, n, 0, 0, b) == 0
         want = wm_bounds([c / 2.0**frac for c in cl], [c / 2.0**frac for c in ch],
                          [f / ONE30 for f in fl], [f / ONE30 for f in fh])
         worst = max(worst, *(abs(g - w * 2.0**frac) for g, w in zip(b, want)))
@@ -394,15 +394,15 @@ def test_reducer_no_fire_and_invalid_inputs(rt) -> None:
 
 
 def test_normalised_firings(rt) -> None:
-    h = rt.ffi.new("int32_t[25]")
+    h = rt.ffi.new("smfc_q[25]")
     for _ in range(200):
         f = [RNG.choice([0, RNG.randint(0, 1 << 30)]) for _ in range(25)]
-        rt.lib.smfc_qfzx_normalise(f, 25, h)
+        rt.lib.smfc_normalise_q(f, 25, h)
         tot = sum(f)
         for i in range(25):
             want = f[i] / tot * ONE30 if tot else 0.0
             assert abs(h[i] - want) <= 0.5
-    rt.lib.smfc_qfzx_normalise([0] * 25, 25, h)
+    rt.lib.smfc_normalise_q([0] * 25, 25, h)
     assert list(h) == [0] * 25
 
 
@@ -582,7 +582,7 @@ def test_it2_example_tables_in_fixed_point() -> None:
     plan = EX.controller().lower()
     files = render_controller(plan, "q16.16")
     text = files["it2_pendulum.c"]
-    assert text.count("SMFC_QMF_IT2_GMEAN") == 10 and "SMFC_QTR_SORTFREE" in text
+    assert text.count("SMFC_MF_IT2_GMEAN") == 10 and "SMFC_TR_SORTFREE" in text
     rep = json.loads(files["numeric.json"])
     assert rep["fuzzy_systems"]["fz"] == {
         "inputs": {"s_n": {"frac": 29, "q": "Q3.29"}, "ds_n": {"frac": 29, "q": "Q3.29"}},

@@ -197,5 +197,5 @@ def test_it2_example_plan_is_one_source(tmp_path: Path):
     files = {p.name: p for p in write_controller(plan, "float64", tmp_path)}
     assert {"smfc_fzx.c", "smfc_tr.c"} <= set(files)
     text = files["it2_pendulum.c"].read_text()
-    assert text.count("SMFC_IT2_GMEAN") == 10 and "SMFC_RED_SORTFREE" in text
+    assert text.count("SMFC_MF_IT2_GMEAN") == 10 and "SMFC_TR_SORTFREE" in text
     assert "IF s_n is PB AND ds_n is PB THEN y in [-1.0, -1.0]" in text

@@ -182,4 +182,4 @@ def test_skeleton_builds_without_rate_inputs(numeric, tmp_path):
     c.output("v", c.signal("v", x + y))
     tgt.build_target(c.lower(), numeric, tmp_path)
     text = (tmp_path / "main_lpc1768.c").read_text()
-    assert "smfc_real prev_" not in text and "int first" not in text
+    assert "prev_" not in text and "int first" not in text

@@ -523,7 +523,7 @@ def test_prop_inactive_rule(rb, c, w):
 @pytest.fixture(scope="module")
 def c_reducers():
     require_tool("gcc")
-    from smfc_fmi.sil_tr import c_type_reducer, c_wm_bounds
+    from smfc_fmi.sim.sil_tr import c_type_reducer, c_wm_bounds
 
     return {(m, nm): c_type_reducer(m, nm) for m in METHODS for nm in ("float64", "float32")} | {
         ("wm_bounds", nm): c_wm_bounds(nm) for nm in ("float64", "float32")}
@@ -587,31 +587,37 @@ def test_c_no_fire_and_validation(c_reducers):
 
 
 def test_c_return_codes_and_inputs_untouched():
-    from smfc_fmi.sil_tr import C_FUNCTIONS, load_module
+    from smfc_fmi.sim.sil_tr import C_METHODS, load_module
 
     rng = random.Random(11)
     for numeric in ("float64", "float32"):
         mod = load_module(numeric)
         ffi, lib = mod.ffi, mod.lib
+        red = lib.smfc_tr_reduce_f
+        assert (lib.SMFC_TR_OK, lib.SMFC_TR_NO_FIRE, lib.SMFC_TR_INVALID) == (0, 1, -1)
         for n in (1, 9, 49):
             data = rand_case(rng, n, zero_lo=0.4)
             bufs = [ffi.new("smfc_real[]", v) for v in data]
             before = [list(b) for b in bufs]
-            work = ffi.new("smfc_tr_slot[]", 2 * n)
+            work = ffi.new("smfc_tr_slot_f[]", 2 * n)
             yl, yr = ffi.new("smfc_real *"), ffi.new("smfc_real *")
-            for m, fname in C_FUNCTIONS.items():
-                extra = (0.5,) if m == "bmm" else ()
-                assert getattr(lib, fname)(*bufs, n, *extra, 0.0, 0.0, work, yl, yr) == 0
+            for m, enum in C_METHODS.items():
+                e = getattr(lib, enum)
+                assert red(e, *bufs, n, 0.5, 0.0, 0.0, work, yl, yr) == 0
                 assert [list(b) for b in bufs] == before, m
                 if m not in ITERATIVE:  # closed forms take work = NULL
-                    assert getattr(lib, fname)(*bufs, n, *extra, 0.0, 0.0, ffi.NULL, yl, yr) == 0
-            assert lib.smfc_tr_km(*bufs, 0, 7.0, 8.0, work, yl, yr) == -1 and (yl[0], yr[0]) == (7.0, 8.0)
-            assert lib.smfc_tr_eiasc(*bufs, n, 0.0, 0.0, ffi.NULL, yl, yr) == -1
-            assert lib.smfc_tr_bmm(*bufs, n, 1.5, 0.0, 0.0, work, yl, yr) == -1
+                    assert red(e, *bufs, n, 0.5, 0.0, 0.0, ffi.NULL, yl, yr) == 0
+            assert red(lib.SMFC_TR_KM, *bufs, 0, 0.5, 7.0, 8.0, work, yl, yr) == -1
+            assert (yl[0], yr[0]) == (7.0, 8.0)
+            assert red(lib.SMFC_TR_EIASC, *bufs, n, 0.5, 0.0, 0.0, ffi.NULL, yl, yr) == -1
+            assert red(lib.SMFC_TR_BMM, *bufs, n, 1.5, 0.0, 0.0, work, yl, yr) == -1
+            assert red(lib.SMFC_TR_NT, *bufs, n, 1.5, 0.0, 0.0, work, yl, yr) == 0  # q: BMM only
+            assert red(lib.SMFC_TR_WM + 1, *bufs, n, 0.5, 5.0, 6.0, work, yl, yr) == -1
+            assert (yl[0], yr[0]) == (5.0, 6.0)  # an unknown method
             nan = ffi.new("smfc_real[]", [float("nan")] * n)
-            assert lib.smfc_tr_sortfree(nan, *bufs[1:], n, 0.0, 0.0, work, yl, yr) == -1
+            assert red(lib.SMFC_TR_SORTFREE, nan, *bufs[1:], n, 0.5, 0.0, 0.0, work, yl, yr) == -1
             zero = ffi.new("smfc_real[]", [0.0] * n)
-            assert lib.smfc_tr_nt(*bufs[:2], zero, zero, n, 3.0, 4.0, work, yl, yr) == 1
+            assert red(lib.SMFC_TR_NT, *bufs[:2], zero, zero, n, 0.5, 3.0, 4.0, work, yl, yr) == 1
             assert (yl[0], yr[0]) == (3.0, 4.0)
 
 
@@ -623,21 +629,11 @@ DRIVER = r"""
 #include <string.h>
 #include "smfc_tr.h"
 
-typedef int (*tr_fn)(const smfc_real *, const smfc_real *, const smfc_real *, const smfc_real *,
-                     size_t, smfc_real, smfc_real, smfc_tr_slot *, smfc_real *, smfc_real *);
-
-static int bmm_half(const smfc_real *a, const smfc_real *b, const smfc_real *c, const smfc_real *d,
-                    size_t n, smfc_real l, smfc_real r, smfc_tr_slot *w, smfc_real *yl,
-                    smfc_real *yr)
-{
-    return smfc_tr_bmm(a, b, c, d, n, SMFC_R(0.5), l, r, w, yl, yr);
-}
-
 int main(int argc, char **argv)
 {
-    static const tr_fn fns[9] = {smfc_tr_km, smfc_tr_ekm, smfc_tr_iasc, smfc_tr_eiasc,
-                                 smfc_tr_sortfree, smfc_tr_nt, bmm_half, smfc_tr_first_order,
-                                 smfc_tr_wm};
+    static const smfc_tr_method methods[9] = {SMFC_TR_KM, SMFC_TR_EKM, SMFC_TR_IASC,
+                                              SMFC_TR_EIASC, SMFC_TR_SORTFREE, SMFC_TR_NT,
+                                              SMFC_TR_BMM, SMFC_TR_FIRST_ORDER, SMFC_TR_WM};
     FILE *f;
     size_t ncase, c, i, k;
     if (argc != 2 || (f = fopen(argv[1], "r")) == NULL || fscanf(f, "%zu", &ncase) != 1) {
@@ -646,7 +642,7 @@ int main(int argc, char **argv)
     for (c = 0; c < ncase; c++) {
         size_t n;
         smfc_real *v[4], *copy[4], yl, yr;
-        smfc_tr_slot *work;
+        smfc_tr_slot_f *work;
         if (fscanf(f, "%zu", &n) != 1) {
             return 2;
         }
@@ -662,9 +658,10 @@ int main(int argc, char **argv)
             }
             memcpy(copy[k], v[k], n * sizeof(smfc_real));
         }
-        work = malloc(SMFC_TR_WORK(n) * sizeof(smfc_tr_slot));
+        work = malloc(SMFC_TR_WORK(n) * sizeof(smfc_tr_slot_f));
         for (k = 0; k < 9; k++) {
-            int rc = fns[k](v[0], v[1], v[2], v[3], n, SMFC_R(0.0), SMFC_R(0.0), work, &yl, &yr);
+            int rc = smfc_tr_reduce_f(methods[k], v[0], v[1], v[2], v[3], n, SMFC_R(0.5),
+                                      SMFC_R(0.0), SMFC_R(0.0), work, &yl, &yr);
             printf("%d %.17g %.17g\n", rc, (double)yl, (double)yr);
         }
         for (k = 0; k < 4; k++) {
@@ -687,7 +684,7 @@ int main(int argc, char **argv)
 def test_c_sanitized_strict(cc, tmp_path):
     cc = require_tool(cc)
     from smfc_fmi.build.cc import FP_FLAGS, SANITIZE_FLAGS, STRICT_FLAGS
-    from smfc_fmi.sil_tr import write_sources
+    from smfc_fmi.sim.sil_tr import write_sources
 
     for numeric, cases in (("float64", CASES64), ("float32", CASES32)):
         d = write_sources(tmp_path / numeric, numeric)

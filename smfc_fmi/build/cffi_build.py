@@ -94,17 +94,33 @@ def _asan_loaded() -> bool:
     return "libasan" in maps or "clang_rt.asan" in maps
 
 
-_RUNTIME_CDEF = """
-typedef enum { SMFC_MF_TRAP = 0, SMFC_MF_LSHOULDER = 1, SMFC_MF_RSHOULDER = 2,
-               SMFC_MF_GAUSS = 3, SMFC_MF_BELL = 4, SMFC_MF_SIGMOID = 5 } smfc_mf_kind;
-typedef struct { smfc_mf_kind kind; smfc_real p[4]; } smfc_mf;
-typedef struct { const smfc_mf *mfs; unsigned n_mfs; } smfc_t1_input;
-typedef enum { SMFC_TNORM_PROD = 0, SMFC_TNORM_MIN = 1 } smfc_tnorm;
-typedef struct { unsigned n_inputs; const smfc_t1_input *inputs; unsigned n_rules;
+#: the enumerations of c_runtime/smfc_enums.h for cffi: names only, cffi takes the values from
+#: the header when it compiles the module (no enumerator value is written twice)
+ENUMS_CDEF = """
+typedef enum { SMFC_MF_TRAP, SMFC_MF_LSHOULDER, SMFC_MF_RSHOULDER, SMFC_MF_GAUSS, SMFC_MF_BELL,
+               SMFC_MF_SIGMOID, SMFC_MF_IT2_GMEAN, SMFC_MF_IT2_GSIGMA, SMFC_MF_IT2_TWIDTH,
+               SMFC_MF_IT2_TCENTRE, SMFC_MF_IT2_ELLIP, ... } smfc_mf_kind;
+typedef enum { SMFC_TNORM_PROD, SMFC_TNORM_MIN, ... } smfc_tnorm;
+typedef enum { SMFC_TR_KM, SMFC_TR_EKM, SMFC_TR_IASC, SMFC_TR_EIASC, SMFC_TR_SORTFREE, SMFC_TR_NT,
+               SMFC_TR_BMM, SMFC_TR_FIRST_ORDER, SMFC_TR_WM, ... } smfc_tr_method;
+#define SMFC_TR_OK ...
+#define SMFC_TR_NO_FIRE ...
+#define SMFC_TR_INVALID ...
+#define SMFC_FLAG_NO_FIRE ...
+#define SMFC_FLAG_NONFINITE ...
+#define SMFC_RUNTIME_VERSION ...
+"""
+
+_RUNTIME_CDEF = ENUMS_CDEF + """
+typedef struct { smfc_mf_kind kind; smfc_real p[4]; } smfc_mf_f;
+typedef struct { const smfc_mf_f *mfs; unsigned n_mfs; } smfc_t1_input_f;
+typedef struct { unsigned n_inputs; const smfc_t1_input_f *inputs; unsigned n_rules;
                  const signed char *antecedents; const smfc_real *consequents;
-                 smfc_tnorm tnorm; smfc_real no_fire; } smfc_t1_system;
-smfc_real smfc_mf_eval(const smfc_mf *mf, smfc_real x);
-unsigned smfc_t1_eval(const smfc_t1_system *fs, const smfc_real *x, smfc_real *y);
+                 smfc_tnorm tnorm; smfc_real no_fire; } smfc_t1_system_f;
+typedef struct { const smfc_real *rows; } smfc_tsk_f;
+smfc_real smfc_mf_eval_f(const smfc_mf_f *mf, smfc_real x);
+unsigned smfc_t1_eval_f(const smfc_t1_system_f *fs, const smfc_tsk_f *tsk, const smfc_real *x,
+                        smfc_real *f, smfc_real *y);
 """
 
 
@@ -230,55 +246,54 @@ def build_runtime_module(prefix: str, numeric: str, names: Sequence[str], cdef: 
 
 def build_runtime(numeric: str = "float64", cc: str | None = None,
                   build_root: str | Path | None = None) -> Any:
-    """The fuzzy runtime alone as a cffi module (``.ffi``, ``.lib.smfc_mf_eval``, ...)."""
+    """The fuzzy runtime alone as a cffi module (``.ffi``, ``.lib.smfc_mf_eval_f``, ...)."""
     return build_runtime_module(f"runtime_{numeric}", numeric, FUZZY_RUNTIME_FILES + RUNTIME_FILES,
                                 f"typedef {C_TYPES[numeric]} smfc_real;\n{_RUNTIME_CDEF}",
                                 ["smfc_fuzzy.h"], cc, build_root)
 
 
 _FIX_CDEF = """
-typedef int32_t smfc_real;
-int32_t smfc_q_sat(int64_t v);
-int64_t smfc_q_round_shr(int64_t v, unsigned s);
-int32_t smfc_q_rs(int64_t v, int sh);
-int32_t smfc_q_add(int32_t a, unsigned la, int32_t b, unsigned lb, int sh);
-int32_t smfc_q_sub(int32_t a, unsigned la, int32_t b, unsigned lb, int sh);
-int32_t smfc_q_mul(int32_t a, int32_t b, int sh);
-int32_t smfc_q_neg(int32_t a);
-int32_t smfc_q_abs(int32_t a);
-int32_t smfc_q_cvt(int32_t a, int sh);
-int32_t smfc_q_sign(int32_t a, int32_t one);
-int32_t smfc_q_sat1(int32_t a, int32_t one_a, int sh);
-int32_t smfc_q_min(int32_t a, unsigned la, int32_t b, unsigned lb, int sh);
-int32_t smfc_q_max(int32_t a, unsigned la, int32_t b, unsigned lb, int sh);
-int32_t smfc_q_clip(int32_t x, unsigned lx, int32_t lo, unsigned llo, int32_t hi, unsigned lhi,
-                    int sh);
-int32_t smfc_q_div(int32_t a, int32_t b, int k);
-int32_t smfc_q_exp2n(uint64_t t);
-int32_t smfc_q_logistic2(int64_t t);
-int32_t smfc_q_sin(int32_t a, unsigned fa);
-int32_t smfc_q_cos(int32_t a, unsigned fa);
-int32_t smfc_q_exp(int32_t a, unsigned fa, unsigned fr);
-int32_t smfc_q_tanh(int32_t a, unsigned fa);
-int32_t smfc_q_sqrt(int32_t a, unsigned fa, unsigned fr);
-typedef enum { SMFC_QMF_TRAP = 0, SMFC_QMF_LSHOULDER = 1, SMFC_QMF_RSHOULDER = 2,
-               SMFC_QMF_GAUSS = 3, SMFC_QMF_SIGMOID = 5 } smfc_qmf_kind;
-typedef struct { smfc_qmf_kind kind; int32_t p[4]; uint8_t sh[2]; } smfc_qmf;
-int32_t smfc_qmf_eval(const smfc_qmf *mf, int32_t x);
-float smfc_expf(float x);
-float smfc_sinf(float x);
-float smfc_cosf(float x);
-float smfc_tanhf(float x);
-float smfc_sqrtf(float x);
-float smfc_powf(float x, float y);
+typedef int32_t smfc_q;
+smfc_q smfc_narrow_q(int64_t v);
+int64_t smfc_round_shr_q(int64_t v, unsigned s);
+smfc_q smfc_rescale_q(int64_t v, int sh);
+smfc_q smfc_add_q(smfc_q a, unsigned la, smfc_q b, unsigned lb, int sh);
+smfc_q smfc_sub_q(smfc_q a, unsigned la, smfc_q b, unsigned lb, int sh);
+smfc_q smfc_mul_q(smfc_q a, smfc_q b, int sh);
+smfc_q smfc_neg_q(smfc_q a);
+smfc_q smfc_abs_q(smfc_q a);
+smfc_q smfc_cvt_q(smfc_q a, int sh);
+smfc_q smfc_sign_q(smfc_q a, smfc_q one);
+smfc_q smfc_sat_q(smfc_q a, smfc_q one_a, int sh);
+smfc_q smfc_min_q(smfc_q a, unsigned la, smfc_q b, unsigned lb, int sh);
+smfc_q smfc_max_q(smfc_q a, unsigned la, smfc_q b, unsigned lb, int sh);
+smfc_q smfc_clip_q(smfc_q x, unsigned lx, smfc_q lo, unsigned llo, smfc_q hi, unsigned lhi,
+                   int sh);
+smfc_q smfc_div_q(smfc_q a, smfc_q b, int k);
+smfc_q smfc_exp2n_q(uint64_t t);
+smfc_q smfc_logistic2_q(int64_t t);
+smfc_q smfc_sin_q(smfc_q a, unsigned fa);
+smfc_q smfc_cos_q(smfc_q a, unsigned fa);
+smfc_q smfc_exp_q(smfc_q a, unsigned fa, unsigned fr);
+smfc_q smfc_tanh_q(smfc_q a, unsigned fa);
+smfc_q smfc_sqrt_q(smfc_q a, unsigned fa, unsigned fr);
+""" + ENUMS_CDEF + """
+typedef struct { smfc_mf_kind kind; smfc_q p[4]; uint8_t sh[2]; } smfc_mf_q;
+smfc_q smfc_mf_eval_q(const smfc_mf_q *mf, smfc_q x);
+float smfc_exp_f32(float x);
+float smfc_sin_f32(float x);
+float smfc_cos_f32(float x);
+float smfc_tanh_f32(float x);
+float smfc_sqrt_f32(float x);
+float smfc_pow_f32(float x, float y);
 """
 
 
 def build_fix_runtime(cc: str | None = None, build_root: str | Path | None = None) -> Any:
     """The fixed-point runtime (smfc_fix, smfc_fuzzy_q) and the float32 smfc_math functions
     as one cffi module, for the per-block accuracy tests."""
-    names = ("smfc_runtime.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h", "smfc_fuzzy_q.c",
-             "smfc_math.h")
+    names = ("smfc_runtime.h", "smfc_enums.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h",
+             "smfc_fuzzy_q.c", "smfc_math.h")
     return build_runtime_module("fix", "q16.16", names, _FIX_CDEF,
                                 ["smfc_fuzzy_q.h", "smfc_math.h"], cc, build_root)
 
@@ -308,9 +323,10 @@ class CController:
         self._init = getattr(self.lib, f"{n}_init")
         self._reset = getattr(self.lib, f"{n}_reset")
         self._step_v = getattr(self.lib, f"{n}_step_v")
-        self._in = self.ffi.new("smfc_real[]", max(self._n_in, 1))
-        self._out = self.ffi.new("smfc_real[]", self._n_out)
         self.fixed = is_fixed(numeric)
+        vt = "smfc_q" if self.fixed else "smfc_real"
+        self._in = self.ffi.new(f"{vt}[]", max(self._n_in, 1))
+        self._out = self.ffi.new(f"{vt}[]", self._n_out)
         if self.fixed:
             self._step_d = getattr(self.lib, f"{n}_step_d")
             self._to_q = getattr(self.lib, f"{n}_inputs_to_q")

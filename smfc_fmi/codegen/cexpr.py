@@ -16,13 +16,13 @@ import numpy as np
 
 from ..errors import DescriptionError
 
-#: numeric -> C type of smfc_real ("q16.16": raw fixed-point values, see numeric.py)
+#: numeric -> C type of its values (smfc_real; "q16.16": smfc_q raw fixed-point values, numeric.py)
 C_TYPES: dict[str, str] = {"float64": "double", "float32": "float", "q16.16": "int32_t"}
 
 _BIN = {"add": "+", "sub": "-", "mul": "*", "div": "/"}
-_FN = {"abs": "smfc_fabs", "sign": "smfc_sign", "sat": "smfc_sat", "sin": "smfc_sin",
-       "cos": "smfc_cos", "exp": "smfc_exp", "tanh": "smfc_tanh", "sqrt": "smfc_sqrt",
-       "min": "smfc_min", "max": "smfc_max", "clip": "smfc_clip"}
+_FN = {"abs": "smfc_abs_f", "sign": "smfc_sign_f", "sat": "smfc_sat_f", "sin": "smfc_sin_f",
+       "cos": "smfc_cos_f", "exp": "smfc_exp_f", "tanh": "smfc_tanh_f", "sqrt": "smfc_sqrt_f",
+       "min": "smfc_min_f", "max": "smfc_max_f", "clip": "smfc_clip_f"}
 _ARITY = {"abs": 1, "sign": 1, "sat": 1, "sin": 1, "cos": 1, "exp": 1, "tanh": 1, "sqrt": 1,
           "min": 2, "max": 2, "clip": 3}
 

@@ -13,12 +13,12 @@ from ..plan import Plan
 from .cexpr import c_literal
 
 EXT_RUNTIME_FILES: tuple[str, ...] = ("smfc_tr.h", "smfc_tr.c", "smfc_fzx.h", "smfc_fzx.c")
-_IT2_KINDS = {"it2_gmean": ("SMFC_IT2_GMEAN", 4), "it2_gsigma": ("SMFC_IT2_GSIGMA", 3),
-              "it2_twidth": ("SMFC_IT2_TWIDTH", 3), "it2_tcentre": ("SMFC_IT2_TCENTRE", 4),
-              "it2_ellip": ("SMFC_IT2_ELLIP", 6)}
-_REDUCERS = {"km": "SMFC_RED_KM", "ekm": "SMFC_RED_EKM", "iasc": "SMFC_RED_IASC",
-             "eiasc": "SMFC_RED_EIASC", "sortfree": "SMFC_RED_SORTFREE", "nt": "SMFC_RED_NT",
-             "bmm": "SMFC_RED_BMM", "first_order": "SMFC_RED_FIRST_ORDER", "wm": "SMFC_RED_WM"}
+_IT2_KINDS = {"it2_gmean": ("SMFC_MF_IT2_GMEAN", 4), "it2_gsigma": ("SMFC_MF_IT2_GSIGMA", 3),
+              "it2_twidth": ("SMFC_MF_IT2_TWIDTH", 3), "it2_tcentre": ("SMFC_MF_IT2_TCENTRE", 4),
+              "it2_ellip": ("SMFC_MF_IT2_ELLIP", 6)}
+_REDUCERS = {"km": "SMFC_TR_KM", "ekm": "SMFC_TR_EKM", "iasc": "SMFC_TR_IASC",
+             "eiasc": "SMFC_TR_EIASC", "sortfree": "SMFC_TR_SORTFREE", "nt": "SMFC_TR_NT",
+             "bmm": "SMFC_TR_BMM", "first_order": "SMFC_TR_FIRST_ORDER", "wm": "SMFC_TR_WM"}
 _EXTRA = re.compile(r"^(y_l|y_r|h|h_lo|h_hi)(\d*)$")
 
 
@@ -67,16 +67,13 @@ def system_context(plan: Plan, fs: dict, numeric: str,
                     raise DescriptionError(f"{where}.inputs[{inp['name']}].mfs[{label}].coeffs",
                                            mf["coeffs"], f"{mf['kind']} takes {n} coefficients")
                 p = [c_literal(c, numeric) for c in mf["coeffs"]] + [zero] * (6 - n)
-                t1 = f"{{ SMFC_MF_TRAP, {{ {zero}, {zero}, {zero}, {zero} }} }}"
             elif mf["kind"] in mf_kinds:
-                t1_enum, n = mf_kinds[mf["kind"]]
-                c = [c_literal(v, numeric) for v in mf["coeffs"]] + [zero] * (4 - n)
-                enum, p = "SMFC_IT2_TYPE1", [zero] * 6
-                t1 = f"{{ {t1_enum}, {{ {', '.join(c)} }} }}"
+                enum, n = mf_kinds[mf["kind"]]
+                p = [c_literal(v, numeric) for v in mf["coeffs"]] + [zero] * (6 - n)
             else:
                 raise DescriptionError(f"{where}.inputs[{inp['name']}].mfs[{label}].kind", mf["kind"],
                                        f"must be one of {tuple(_IT2_KINDS) + tuple(mf_kinds)}")
-            mfs.append({"label": label, "kind": enum, "p": p, "t1": t1})
+            mfs.append({"label": label, "kind": enum, "p": p})
         inputs.append({"name": inp["name"], "range": inp["range"], "mfs": mfs})
     rules = []
     for ante, lo, hi in zip(fs["antecedents"], fs["c_lo"], fs["c_hi"]):

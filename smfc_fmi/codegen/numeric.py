@@ -86,7 +86,7 @@ def max_frac(v: float, cap: int = MAX_FRAC) -> int:
 
 
 def q_raw(v: float, frac: int) -> int:
-    """round(v 2^frac), ties up, saturated -- exactly smfc_q_from_double of smfc_fix_host.h."""
+    """round(v 2^frac), ties up, saturated -- exactly smfc_from_double_q of smfc_fix_host.h."""
     if math.isnan(v):
         return 0
     y = v * 2.0**frac
@@ -160,7 +160,7 @@ class Lowerer:
     @staticmethod
     def cvt(x: QVal, frac: int) -> str:
         """C of x in another format (saturating, rounded)."""
-        return x.code if x.frac == frac else f"smfc_q_cvt({x.code}, {x.frac - frac})"
+        return x.code if x.frac == frac else f"smfc_cvt_q({x.code}, {x.frac - frac})"
 
     def _node(self, code: str, frac: int, lo: float, hi: float) -> QVal:
         clo, chi = _clamp_iv(lo, hi, frac)
@@ -187,7 +187,7 @@ class Lowerer:
                 lo, hi = a.lo - b.hi, a.hi - b.lo
             fr = frac_for(lo, hi)
             m = max(a.frac, b.frac)
-            return self._node(f"smfc_q_{k}({a.code}, {m - a.frac}, {b.code}, {m - b.frac}, "
+            return self._node(f"smfc_{k}_q({a.code}, {m - a.frac}, {b.code}, {m - b.frac}, "
                               f"{m - fr})", fr, lo, hi)
         if k == "div" and len(args) == 2:
             a, b = args
@@ -197,51 +197,51 @@ class Lowerer:
                 qs = [a.lo / b.lo, a.lo / b.hi, a.hi / b.lo, a.hi / b.hi]
                 lo, hi = min(qs), max(qs)
             fr = frac_for(lo, hi)
-            return self._node(f"smfc_q_div({a.code}, {b.code}, {fr + b.frac - a.frac})", fr,
+            return self._node(f"smfc_div_q({a.code}, {b.code}, {fr + b.frac - a.frac})", fr,
                               lo, hi)
         if k == "neg" and len(args) == 1:
             a = args[0]
             if a.literal is not None:
                 return self.literal(-a.literal, a.frac)
-            return QVal(f"smfc_q_neg({a.code})", a.frac, -a.hi, -a.lo)
+            return QVal(f"smfc_neg_q({a.code})", a.frac, -a.hi, -a.lo)
         if k == "abs" and len(args) == 1:
             a = args[0]
             lo = 0.0 if a.lo <= 0.0 <= a.hi else min(abs(a.lo), abs(a.hi))
-            return QVal(f"smfc_q_abs({a.code})", a.frac, lo, max(abs(a.lo), abs(a.hi)))
+            return QVal(f"smfc_abs_q({a.code})", a.frac, lo, max(abs(a.lo), abs(a.hi)))
         if k == "sign" and len(args) == 1:
             a = args[0]
-            return QVal(f"smfc_q_sign({a.code}, {1 << UNIT_FRAC})", UNIT_FRAC,
+            return QVal(f"smfc_sign_q({a.code}, {1 << UNIT_FRAC})", UNIT_FRAC,
                         -1.0 if a.lo < 0 else (0.0 if a.hi >= 0 else -1.0),
                         1.0 if a.hi > 0 else 0.0)
         if k == "sat" and len(args) == 1:
             a = args[0]
-            return QVal(f"smfc_q_sat1({a.code}, {1 << a.frac}, {a.frac - UNIT_FRAC})", UNIT_FRAC,
+            return QVal(f"smfc_sat_q({a.code}, {1 << a.frac}, {a.frac - UNIT_FRAC})", UNIT_FRAC,
                         max(-1.0, min(a.lo, 1.0)), max(-1.0, min(a.hi, 1.0)))
         if k in ("sin", "cos") and len(args) == 1:
             a = args[0]
-            return QVal(f"smfc_q_{k}({a.code}, {a.frac}u)", UNIT_FRAC, -1.0, 1.0)
+            return QVal(f"smfc_{k}_q({a.code}, {a.frac}u)", UNIT_FRAC, -1.0, 1.0)
         if k == "tanh" and len(args) == 1:
             a = args[0]
-            return QVal(f"smfc_q_tanh({a.code}, {a.frac}u)", UNIT_FRAC, math.tanh(a.lo),
+            return QVal(f"smfc_tanh_q({a.code}, {a.frac}u)", UNIT_FRAC, math.tanh(a.lo),
                         math.tanh(a.hi))
         if k == "exp" and len(args) == 1:
             a = args[0]
             lo = math.exp(a.lo) if a.lo < 700 else math.inf
             hi = math.exp(a.hi) if a.hi < 700 else math.inf
             fr = frac_for(lo, hi)
-            return self._node(f"smfc_q_exp({a.code}, {a.frac}u, {fr}u)", fr, lo, hi)
+            return self._node(f"smfc_exp_q({a.code}, {a.frac}u, {fr}u)", fr, lo, hi)
         if k == "sqrt" and len(args) == 1:
             a = args[0]
             lo, hi = math.sqrt(max(a.lo, 0.0)), math.sqrt(max(a.hi, 0.0))
             fr = frac_for(lo, hi)
-            return self._node(f"smfc_q_sqrt({a.code}, {a.frac}u, {fr}u)", fr, lo, hi)
+            return self._node(f"smfc_sqrt_q({a.code}, {a.frac}u, {fr}u)", fr, lo, hi)
         if k in ("min", "max") and len(args) == 2:
             a, b = args
             f = min if k == "min" else max
             lo, hi = f(a.lo, b.lo), f(a.hi, b.hi)
             fr = frac_for(lo, hi)
             m = max(a.frac, b.frac)
-            return self._node(f"smfc_q_{k}({a.code}, {m - a.frac}, {b.code}, {m - b.frac}, "
+            return self._node(f"smfc_{k}_q({a.code}, {m - a.frac}, {b.code}, {m - b.frac}, "
                               f"{m - fr})", fr, lo, hi)
         if k == "clip" and len(args) == 3:
             return self.clip(*args)
@@ -253,7 +253,7 @@ class Lowerer:
         rhi = min(max(x.hi, lo.hi), hi.hi)
         fr = frac_for(rlo, rhi) if frac is None else frac
         m = max(x.frac, lo.frac, hi.frac)
-        return self._node(f"smfc_q_clip({x.code}, {m - x.frac}, {lo.code}, {m - lo.frac}, "
+        return self._node(f"smfc_clip_q({x.code}, {m - x.frac}, {lo.code}, {m - lo.frac}, "
                           f"{hi.code}, {m - hi.frac}, {m - fr})", fr, rlo, rhi)
 
     def _mul(self, ta: list, tb: list) -> QVal:
@@ -277,7 +277,7 @@ class Lowerer:
         sh = a.frac + b.frac - fr
         if not -31 <= sh <= 62:
             raise DescriptionError("expression.mul", sh, "shift out of range (internal)")
-        return self._node(f"smfc_q_mul({a.code}, {b.code}, {sh})", fr, lo, hi)
+        return self._node(f"smfc_mul_q({a.code}, {b.code}, {sh})", fr, lo, hi)
 
     def define(self, name: str, v: QVal) -> QVal:
         """Name a value (a step target): later references read ``sig_<name>``."""
@@ -287,23 +287,23 @@ class Lowerer:
 
 
 # -- fuzzy systems ------------------------------------------------------------------------------
-_QMF = {"trap": "SMFC_QMF_TRAP", "lshoulder": "SMFC_QMF_LSHOULDER",
-        "rshoulder": "SMFC_QMF_RSHOULDER", "gauss": "SMFC_QMF_GAUSS",
-        "bell": "SMFC_QMF_BELL", "sigmoid": "SMFC_QMF_SIGMOID"}
+_QMF = {"trap": "SMFC_MF_TRAP", "lshoulder": "SMFC_MF_LSHOULDER",
+        "rshoulder": "SMFC_MF_RSHOULDER", "gauss": "SMFC_MF_GAUSS",
+        "bell": "SMFC_MF_BELL", "sigmoid": "SMFC_MF_SIGMOID"}
 #: interval type-2 MF kinds of the fixed-point engine (c_runtime/smfc_fzx_q.h)
-_QMF_IT2 = {"it2_gmean": "SMFC_QMF_IT2_GMEAN", "it2_gsigma": "SMFC_QMF_IT2_GSIGMA",
-            "it2_twidth": "SMFC_QMF_IT2_TWIDTH", "it2_tcentre": "SMFC_QMF_IT2_TCENTRE",
-            "it2_ellip": "SMFC_QMF_IT2_ELLIP"}
+_QMF_IT2 = {"it2_gmean": "SMFC_MF_IT2_GMEAN", "it2_gsigma": "SMFC_MF_IT2_GSIGMA",
+            "it2_twidth": "SMFC_MF_IT2_TWIDTH", "it2_tcentre": "SMFC_MF_IT2_TCENTRE",
+            "it2_ellip": "SMFC_MF_IT2_ELLIP"}
 #: MF kinds the fixed-point backend refuses, and why (none today: kept for new kinds)
 _REFUSED: dict[str, str] = {}
-#: fraction bits of a pow exponent (2b, a1, a2) at most: smfc_q_mul_log2 takes fp <= 62
+#: fraction bits of a pow exponent (2b, a1, a2) at most: smfc_mul_log2_q takes fp <= 62
 POW_FRAC_MAX = 62
 #: t-norms and reducers of the fixed-point engine
-QTNORMS = {"prod": "SMFC_QTNORM_PROD", "min": "SMFC_QTNORM_MIN"}
-QREDUCERS = {"km": "SMFC_QTR_KM", "ekm": "SMFC_QTR_EKM", "iasc": "SMFC_QTR_IASC",
-             "eiasc": "SMFC_QTR_EIASC", "sortfree": "SMFC_QTR_SORTFREE", "nt": "SMFC_QTR_NT",
-             "bmm": "SMFC_QTR_BMM", "first_order": "SMFC_QTR_FIRST_ORDER", "wm": "SMFC_QTR_WM"}
-#: guard bits of the first-order TSK rule outputs (SMFC_QTSK_GUARD of smfc_fzx_q.h)
+QTNORMS = {"prod": "SMFC_TNORM_PROD", "min": "SMFC_TNORM_MIN"}
+QREDUCERS = {"km": "SMFC_TR_KM", "ekm": "SMFC_TR_EKM", "iasc": "SMFC_TR_IASC",
+             "eiasc": "SMFC_TR_EIASC", "sortfree": "SMFC_TR_SORTFREE", "nt": "SMFC_TR_NT",
+             "bmm": "SMFC_TR_BMM", "first_order": "SMFC_TR_FIRST_ORDER", "wm": "SMFC_TR_WM"}
+#: guard bits of the first-order TSK rule outputs (SMFC_TSK_GUARD_Q of smfc_fuzzy_q.h)
 TSK_GUARD = 8
 #: the IT2 reducers keep max|c| n below this (exact int64 sums, smfc_tr_q.h)
 IT2_SUM_LIMIT = 2**31

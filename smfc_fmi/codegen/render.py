@@ -2,7 +2,7 @@
 
 ``render_controller`` gives the text of every generated file; ``write_controller`` writes them
 with the runtime files and ``plan.json`` into a directory that builds on its own with
-``cc -std=c99 *.c -lm``. The output is deterministic: same plan and numeric, same bytes.
+``cc -std=c99 -ffp-contract=off *.c -lm``. The output is deterministic: same plan and numeric, same bytes.
 """
 
 from __future__ import annotations
@@ -20,14 +20,15 @@ from ..plan import Plan
 from . import fuzzy_ext
 from .cexpr import C_TYPES, c_expr, c_literal, check_numeric, refs
 from .numeric import FIXED_NUMERICS, is_fixed
+from .runtime_version import RUNTIME_VERSION
 
 NUMERICS: tuple[str, ...] = ("float64", "float32")
 #: every numeric the C backend renders: the float ones and fixed point (render_q.py)
 ALL_NUMERICS: tuple[str, ...] = NUMERICS + FIXED_NUMERICS
 #: runtime files every controller needs / the ones only fuzzy controllers need
-RUNTIME_FILES: tuple[str, ...] = ("smfc_runtime.h", "smfc_math.h")
+RUNTIME_FILES: tuple[str, ...] = ("smfc_runtime.h", "smfc_enums.h", "smfc_math.h")
 FUZZY_RUNTIME_FILES: tuple[str, ...] = ("smfc_fuzzy.h", "smfc_fuzzy.c")
-#: default buffer limits of c_runtime/smfc_fuzzy.h (checked here, at render time)
+#: default buffer limits of c_runtime/smfc_runtime.h (checked here, at render time)
 SMFC_MAX_INPUTS = 4
 SMFC_MAX_MFS_PER_INPUT = 16
 #: the generated main driver without arguments: steps run / printed every
@@ -47,9 +48,11 @@ _RESERVED = frozenset(
 
 @cache
 def _env() -> jinja2.Environment:
-    return jinja2.Environment(loader=jinja2.FileSystemLoader(str(templates_dir())),
-                              undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
-                              trim_blocks=True, lstrip_blocks=True, autoescape=False)
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(templates_dir())),
+                             undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
+                             trim_blocks=True, lstrip_blocks=True, autoescape=False)
+    env.globals["runtime_version"] = RUNTIME_VERSION
+    return env
 
 
 def comment(text: str) -> str:
@@ -80,13 +83,13 @@ def _fuzzy_system(plan: Plan, fs: dict, numeric: str) -> dict[str, Any]:
     if not 1 <= len(fs["inputs"]) <= SMFC_MAX_INPUTS:
         raise DescriptionError(f"{where}.inputs", len(fs["inputs"]),
                                f"the C runtime takes 1..{SMFC_MAX_INPUTS} inputs per system "
-                               "(SMFC_MAX_INPUTS in c_runtime/smfc_fuzzy.h)")
+                               "(SMFC_MAX_INPUTS in c_runtime/smfc_runtime.h)")
     inputs = []
     for inp in fs["inputs"]:
         if not 1 <= len(inp["mfs"]) <= SMFC_MAX_MFS_PER_INPUT:
             raise DescriptionError(f"{where}.inputs[{inp['name']}].mfs", len(inp["mfs"]),
                                    f"the C runtime takes 1..{SMFC_MAX_MFS_PER_INPUT} MFs per "
-                                   "input (SMFC_MAX_MFS_PER_INPUT in c_runtime/smfc_fuzzy.h)")
+                                   "input (SMFC_MAX_MFS_PER_INPUT in c_runtime/smfc_runtime.h)")
         mfs = []
         for label, mf in zip(inp["labels"], inp["mfs"]):
             if mf["kind"] not in _MF_KINDS:
@@ -194,7 +197,8 @@ def render_config(numeric: str) -> str:
     """Text of ``smfc_config.h`` for ``numeric``."""
     check_numeric(numeric)
     return _env().get_template("smfc_config.h.j2").render(numeric=numeric,
-                                                          ctype=C_TYPES[numeric])
+                                                          ctype=C_TYPES[numeric],
+                                                          fixed=is_fixed(numeric))
 
 
 def render_controller(plan: Plan, numeric: str) -> dict[str, str]:
@@ -231,18 +235,19 @@ def render_cdef(plan: Plan, numeric: str) -> str:
     point adds its host boundary functions (render_q)."""
     check_numeric(numeric)
     n = plan.name
-    lines = [f"typedef {'int32_t' if is_fixed(numeric) else C_TYPES[numeric]} smfc_real;"]
+    vt = "smfc_q" if is_fixed(numeric) else "smfc_real"
+    lines = [f"typedef {C_TYPES[numeric]} {vt};"]
     for sect, key in (("INPUTS", "inputs"), ("OUTPUTS", "outputs"), ("PARAMS", "parameters"),
                       ("STATES", "states")):
         lines.append(f"#define {n}_N_{sect} {len(plan[key])}")
     for tag, key in (("inputs", "inputs"), ("outputs", "outputs"), ("params", "parameters"),
                      ("states", "states")):
-        members = [f"smfc_real {q['name']};" for q in plan[key]] or ["smfc_real unused_;"]
+        members = [f"{vt} {q['name']};" for q in plan[key]] or [f"{vt} unused_;"]
         lines.append(f"typedef struct {{ {' '.join(members)} }} {n}_{tag}_t;")
     lines += [f"typedef struct {{ {n}_params_t p; {n}_states_t x; }} {n}_t;",
               f"void {n}_init({n}_t *self);", f"void {n}_reset({n}_t *self);",
               f"unsigned {n}_step({n}_t *self, const {n}_inputs_t *in, {n}_outputs_t *out);",
-              f"unsigned {n}_step_v({n}_t *self, const smfc_real *in, smfc_real *out);"]
+              f"unsigned {n}_step_v({n}_t *self, const {vt} *in, {vt} *out);"]
     if is_fixed(numeric):
         from .render_q import host_cdef
 

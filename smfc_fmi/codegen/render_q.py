@@ -1,7 +1,7 @@
 """Rendering of the fixed-point backend (numeric ``"q16.16"``): plan -> C with int32 Q values.
 
 The generated API keeps the shape of the float API (``NAME_t``, ``NAME_init/reset/step/
-step_v``, ``NAME_inputs_t`` ...) with ``smfc_real = int32_t`` raw values; the fraction bits
+step_v``, ``NAME_inputs_t`` ...) with ``smfc_q`` (int32_t) raw values; the fraction bits
 of every member are ``NAME_FRAC_<IN|OUT|PARAM|STATE>_<member>`` macros in ``NAME.h`` (from
 :mod:`smfc_fmi.codegen.numeric`). ``NAME_host.c`` is a host-only boundary wrapper that
 converts double <-> Q (SIL, the main driver); the target build never compiles it, so it pulls
@@ -30,7 +30,7 @@ from .numeric import (
     q_raw,
 )
 
-#: buffer limits of c_runtime/smfc_fuzzy_q.h (checked at render time)
+#: buffer limits of c_runtime/smfc_runtime.h (checked at render time)
 SMFC_MAX_INPUTS = 4
 SMFC_MAX_MFS_PER_INPUT = 16
 
@@ -157,7 +157,7 @@ def lower_plan(plan: Plan) -> dict[str, Any]:
         "warnings": low.warnings,
     }
     return {
-        "name": name, "digest": plan.digest, "numeric": "q16.16", "ctype": "int32_t",
+        "name": name, "digest": plan.digest, "numeric": "q16.16", "ctype": "smfc_q",
         "description": _cmt(plan["description"]), "T_repr": repr(T),
         "inputs": rows["IN"], "params": rows["PARAM"], "states": rows["STATE"],
         "outputs": outputs, "steps": steps, "updates": updates,
@@ -181,7 +181,7 @@ def _system_ctx(plan: Plan, fs: dict, name: str) -> dict[str, Any]:
     if len(fs["inputs"]) > SMFC_MAX_INPUTS or any(len(i["mfs"]) > SMFC_MAX_MFS_PER_INPUT
                                                    for i in fs["inputs"]):
         raise DescriptionError(f"{where}.inputs", len(fs["inputs"]), "exceeds SMFC_MAX_INPUTS "
-                               "/ SMFC_MAX_MFS_PER_INPUT of c_runtime/smfc_fuzzy_q.h")
+                               "/ SMFC_MAX_MFS_PER_INPUT of c_runtime/smfc_runtime.h")
     it2 = fs.get("type") == "it2"
     if it2:
         sysq = it2_system(fs)
@@ -242,7 +242,7 @@ def _fmt_row(r: dict[str, Any]) -> dict[str, Any]:
 
 
 #: runtime files of a fixed-point controller (the fuzzy ones only when it has fuzzy systems)
-Q_RUNTIME_FILES: tuple[str, ...] = ("smfc_runtime.h", "smfc_fix.h", "smfc_fix.c",
+Q_RUNTIME_FILES: tuple[str, ...] = ("smfc_runtime.h", "smfc_enums.h", "smfc_fix.h", "smfc_fix.c",
                                     "smfc_fix_host.h")
 Q_FUZZY_RUNTIME_FILES: tuple[str, ...] = ("smfc_fuzzy_q.h", "smfc_fuzzy_q.c")
 #: the extended fixed-point engine (IT2, first-order TSK, normalised firings)
@@ -280,8 +280,8 @@ def runtime_names(plan: Plan) -> tuple[str, ...]:
 def host_cdef(plan: Plan) -> list[str]:
     """cffi declarations of the host boundary functions (NAME_host.h) of a fixed-point build."""
     n = plan.name
-    return [f"void {n}_inputs_to_q(const double *in, smfc_real *q);",
-            f"void {n}_outputs_to_d(const smfc_real *q, double *out);",
+    return [f"void {n}_inputs_to_q(const double *in, smfc_q *q);",
+            f"void {n}_outputs_to_d(const smfc_q *q, double *out);",
             f"unsigned {n}_step_d({n}_t *self, const double *in, double *out);",
             f"void {n}_set_param_d({n}_t *self, unsigned i, double v);",
             f"double {n}_get_param_d(const {n}_t *self, unsigned i);",

@@ -3,7 +3,9 @@
 
 Built by :func:`smfc_fmi.build.cffi_build.build_runtime_module`: the runtime sources are
 compiled with the strict flags into objects that cffi links into its module, cached under
-``$SMFC_CACHE`` (default ``~/.cache/smfc_fmi``) by a hash of their content.
+``$SMFC_CACHE`` (default ``~/.cache/smfc_fmi``) by a hash of their content. Every method goes
+through the one entry point ``smfc_tr_reduce_f`` (the method is a ``smfc_tr_method``
+enumerator, whose value cffi takes from c_runtime/smfc_enums.h).
 """
 
 from __future__ import annotations
@@ -15,10 +17,10 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-from .build.cffi_build import build_runtime_module, cache_root
-from .codegen.render import render_config
-from .fuzzy.reducers import parse_options, validate
-from .paths import runtime_dir
+from ..build.cffi_build import ENUMS_CDEF, build_runtime_module, cache_root
+from ..codegen.render import render_config
+from ..fuzzy.reducers import parse_options, validate
+from ..paths import runtime_dir
 
 NUMERICS = {"float64": "double", "float32": "float"}
 
@@ -29,19 +31,20 @@ def source_files() -> list[Path]:
     root = runtime_dir()
     return [root / "smfc_tr.c", *sorted(root.glob("*.h"))]
 
-#: C function of each method (all but bmm share one signature)
-C_FUNCTIONS = {m: f"smfc_tr_{m}" for m in
-               ("km", "ekm", "iasc", "eiasc", "sortfree", "nt", "bmm", "first_order", "wm")}
+
+#: the smfc_tr_method enumerator of each method
+C_METHODS = {m: f"SMFC_TR_{m.upper()}" for m in
+             ("km", "ekm", "iasc", "eiasc", "sortfree", "nt", "bmm", "first_order", "wm")}
 
 _ARGS = "const smfc_real *, const smfc_real *, const smfc_real *, const smfc_real *, size_t"
 CDEF = "\n".join([
     "typedef {ctype} smfc_real;",
-    "typedef struct {{ smfc_real x; smfc_real f_lo; smfc_real f_hi; unsigned lam; }} smfc_tr_slot;",
-    f"int smfc_tr_check({_ARGS});",
-    *(f"int {f}({_ARGS}, smfc_real, smfc_real, smfc_tr_slot *, smfc_real *, smfc_real *);"
-      for m, f in C_FUNCTIONS.items() if m != "bmm"),
-    f"int smfc_tr_bmm({_ARGS}, smfc_real, smfc_real, smfc_real, smfc_tr_slot *, smfc_real *, smfc_real *);",
-    f"int smfc_tr_wm_bounds({_ARGS}, smfc_real, smfc_real, smfc_real *);",
+    ENUMS_CDEF.replace("{", "{{").replace("}", "}}"),
+    "typedef struct {{ smfc_real x; smfc_real f_lo; smfc_real f_hi; unsigned lam; }} smfc_tr_slot_f;",
+    f"int smfc_tr_check_f({_ARGS});",
+    f"int smfc_tr_reduce_f(smfc_tr_method, {_ARGS}, smfc_real, smfc_real, smfc_real, "
+    "smfc_tr_slot_f *, smfc_real *, smfc_real *);",
+    f"int smfc_tr_wm_bounds_f({_ARGS}, smfc_real, smfc_real, smfc_real *);",
 ])
 
 
@@ -77,7 +80,7 @@ def c_type_reducer(method: str, numeric: str = "float64") -> Callable[..., tuple
     parse_options(method, {})
     mod = load_module(numeric)
     ffi, lib = mod.ffi, mod.lib
-    fn = getattr(lib, C_FUNCTIONS[method])
+    enum = getattr(lib, C_METHODS[method])
 
     def reduce(c_lo: Sequence[float], c_hi: Sequence[float], f_lo: Sequence[float],
                f_hi: Sequence[float], **options: Any) -> tuple[float, float]:
@@ -85,25 +88,23 @@ def c_type_reducer(method: str, numeric: str = "float64") -> Callable[..., tuple
         arrays = validate(c_lo, c_hi, f_lo, f_hi)
         n = len(arrays[0])
         buf = [ffi.new("smfc_real[]", a) for a in arrays]
-        work = ffi.new("smfc_tr_slot[]", 2 * n)
+        work = ffi.new("smfc_tr_slot_f[]", 2 * n)
         yl = ffi.new("smfc_real *")
         yr = ffi.new("smfc_real *")
-        if method == "bmm":
-            rc = fn(*buf, n, q, nl, nr, work, yl, yr)
-        else:
-            rc = fn(*buf, n, nl, nr, work, yl, yr)
+        rc = lib.smfc_tr_reduce_f(enum, *buf, n, q if method == "bmm" else 0.5, nl, nr, work,
+                                  yl, yr)
         if rc < 0:
-            raise ValueError(f"{C_FUNCTIONS[method]} rejected the inputs ({numeric}: a value is out "
-                             "of range after conversion)")
+            raise ValueError(f"smfc_tr_reduce_f({C_METHODS[method]}) rejected the inputs "
+                             f"({numeric}: a value is out of range after conversion)")
         return float(yl[0]), float(yr[0])
 
     reduce.__name__ = f"c_{method}_{numeric}"
-    reduce.__doc__ = f"{C_FUNCTIONS[method]} ({numeric}) via cffi."
+    reduce.__doc__ = f"smfc_tr_reduce_f({C_METHODS[method]}) ({numeric}) via cffi."
     return reduce
 
 
 def c_wm_bounds(numeric: str = "float64") -> Callable[..., tuple[float, float, float, float]]:
-    """``f(c_lo, c_hi, f_lo, f_hi, no_fire=0.0)`` running ``smfc_tr_wm_bounds``."""
+    """``f(c_lo, c_hi, f_lo, f_hi, no_fire=0.0)`` running ``smfc_tr_wm_bounds_f``."""
     mod = load_module(numeric)
     ffi, lib = mod.ffi, mod.lib
 
@@ -112,9 +113,9 @@ def c_wm_bounds(numeric: str = "float64") -> Callable[..., tuple[float, float, f
         (nl, nr), _ = parse_options("wm", {"no_fire": no_fire})
         arrays = validate(c_lo, c_hi, f_lo, f_hi)
         out = ffi.new("smfc_real[4]")
-        if lib.smfc_tr_wm_bounds(*(ffi.new("smfc_real[]", a) for a in arrays), len(arrays[0]),
-                                 nl, nr, out) < 0:
-            raise ValueError(f"smfc_tr_wm_bounds rejected the inputs ({numeric})")
+        if lib.smfc_tr_wm_bounds_f(*(ffi.new("smfc_real[]", a) for a in arrays), len(arrays[0]),
+                                   nl, nr, out) < 0:
+            raise ValueError(f"smfc_tr_wm_bounds_f rejected the inputs ({numeric})")
         return float(out[0]), float(out[1]), float(out[2]), float(out[3])
 
     return bounds

@@ -1,0 +1,63 @@
+/*
+ * smfc_enums.h -- the enumerations shared by the float (_f) and the fixed-point (_q) runtime:
+ * membership function kinds, t-norms, type-reduction methods, the reducer return codes and the
+ * step flags. One enumerator per line, explicit values, a short comment each (this file is
+ * meant to be generated from the project's catalogue: keep the form regular).
+ * The code generator prints the enumerator NAMES, never their values.
+ */
+#ifndef SMFC_ENUMS_H
+#define SMFC_ENUMS_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* membership function kinds (coefficients: smfc_fuzzy.h, smfc_fzx.h, smfc_fuzzy_q.h,
+ * smfc_fzx_q.h) */
+typedef enum {
+    SMFC_MF_TRAP = 0,         /* trapezoid (and triangle), clip01(min((x-a) ka, (d-x) kd)) (3.9) */
+    SMFC_MF_LSHOULDER = 1,    /* left shoulder, clip01((b-x) k) */
+    SMFC_MF_RSHOULDER = 2,    /* right shoulder, clip01((x-a) k) */
+    SMFC_MF_GAUSS = 3,        /* Gaussian, exp(-(x-m)^2 k) (3.7, 6.203) */
+    SMFC_MF_BELL = 4,         /* generalised bell, 1 / (1 + |(x-c)/a|^(2b)) (3.8) */
+    SMFC_MF_SIGMOID = 5,      /* sigmoid, 1 / (1 + exp(-a (x-m))) (3.6) */
+    SMFC_MF_IT2_GMEAN = 8,    /* interval type-2 Gaussian with uncertain mean (3.15-3.16) */
+    SMFC_MF_IT2_GSIGMA = 9,   /* interval type-2 Gaussian with uncertain spread */
+    SMFC_MF_IT2_TWIDTH = 10,  /* interval type-2 triangle with uncertain width (3.17) */
+    SMFC_MF_IT2_TCENTRE = 11, /* interval type-2 triangle with uncertain centre (3.17) */
+    SMFC_MF_IT2_ELLIP = 12    /* interval type-2 elliptic (3.18) */
+} smfc_mf_kind;
+
+/* t-norms of a rule's antecedent grades */
+typedef enum {
+    SMFC_TNORM_PROD = 0, /* product */
+    SMFC_TNORM_MIN = 1   /* minimum */
+} smfc_tnorm;
+
+/* interval type-2 type-reduction methods (smfc_tr.h, smfc_tr_q.h) */
+typedef enum {
+    SMFC_TR_KM = 0,          /* Karnik-Mendel (3.26-3.35) */
+    SMFC_TR_EKM = 1,         /* enhanced Karnik-Mendel (3.36-3.42) */
+    SMFC_TR_IASC = 2,        /* iterative algorithm with stop condition (Duran et al. 2008) */
+    SMFC_TR_EIASC = 3,       /* enhanced IASC (Wu and Nie 2011) */
+    SMFC_TR_SORTFREE = 4,    /* sorting-free centre of sets (3.51-3.60) */
+    SMFC_TR_NT = 5,          /* Nie-Tan (3.77) */
+    SMFC_TR_BMM = 6,         /* Begian-Melek-Mendel (3.61), weight q */
+    SMFC_TR_FIRST_ORDER = 7, /* first-order approximation of KM (3.83, 3.89) */
+    SMFC_TR_WM = 8           /* Wu-Mendel uncertainty bounds, midpoints */
+} smfc_tr_method;
+
+/* return codes of the type reducers */
+#define SMFC_TR_OK 0         /* normal result */
+#define SMFC_TR_NO_FIRE 1    /* every upper firing is 0: the no_fire values */
+#define SMFC_TR_INVALID (-1) /* invalid inputs or method: the no_fire values */
+
+/* status flags returned by every <name>_step (the same values as smfc_fmi/plan.py FLAG_*) */
+#define SMFC_FLAG_NO_FIRE 1u   /* a fuzzy system had no firing rule and gave its no_fire value */
+#define SMFC_FLAG_NONFINITE 2u /* an output was NaN or infinite (fixed point: saturated) */
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SMFC_ENUMS_H */
