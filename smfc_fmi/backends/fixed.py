@@ -459,7 +459,7 @@ class FixedPrinter(Printer):
         if k == "sign":
             return QVal(f"{qfn('sign')}({a.code}, SMFC_Q30_ONE)", UNIT_FRAC, lo, hi)
         if k == "sat":
-            return QVal(f"{qfn('sat1')}({a.code}, {1 << a.frac}, {a.frac - UNIT_FRAC})", UNIT_FRAC,
+            return QVal(f"{qfn('sat')}({a.code}, {1 << a.frac}, {a.frac - UNIT_FRAC})", UNIT_FRAC,
                         lo, hi)
         if k in ("sin", "cos", "tanh"):
             return QVal(f"{qfn(k)}({a.code}, {a.frac}u)", UNIT_FRAC, lo, hi)
@@ -578,7 +578,8 @@ class FixedPrinter(Printer):
                             f"{{ {', '.join(f'{s}u' for s in m['sh'])} }} }}"} for m in inp["mfs"]]
             inputs.append({"name": inp["name"], "range": inp["range"], "mfs": mfs,
                            "note": f", {q_name(inp['frac'])}; grades Q2.30"})
-        ctx: dict[str, Any] = {"inputs": inputs, "mf_type": "smfc_mf_q", "input_type": "smfc_t1_input_q",
+        kinds = ("smfc_it2_mf_q", "smfc_it2_input_q") if fs.it2 else ("smfc_mf_q", "smfc_t1_input_q")
+        ctx: dict[str, Any] = {"inputs": inputs, "mf_type": kinds[0], "input_type": kinds[1],
                                "no_fire": f"{sq['no_fire']} /* no_fire = {fs.no_fire!r} */",
                                "note": f", output {out}", "cons_type": "int32_t", "tsk": None}
         if fs.it2:

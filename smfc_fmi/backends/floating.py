@@ -85,8 +85,10 @@ class FloatPrinter(Printer):
                 width = IT2_COEFFS if fs.it2 else T1_COEFFS
                 p = [lit(c) for c in mf.coeffs] + [zero] * (width - len(mf.coeffs))
                 kind = catalog.MF_KINDS[mf.kind]
-                mfs.append({"label": label, "init": f"{{ {kind.enum}, {{ {', '.join(p)} }} }}",
-                            "written": mf.written})
+                init = f"{{ {kind.enum}, {{ {', '.join(p[:T1_COEFFS])} }} }}"
+                if fs.it2:  # { { kind, { p0, p1, p2, p3 } }, { p4, p5 } } (smfc_fzx.h)
+                    init = f"{{ {init}, {{ {', '.join(p[T1_COEFFS:])} }} }}"
+                mfs.append({"label": label, "init": init, "written": mf.written})
             inputs.append({"name": inp.name, "range": inp.range, "mfs": mfs, "note": ""})
         ctx: dict[str, Any] = {"inputs": inputs, "mf_type": "smfc_it2_mf_f" if fs.it2 else "smfc_mf_f",
                                "input_type": "smfc_it2_input_f" if fs.it2 else "smfc_t1_input_f",
