@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from smfc_fmi import catalog
+from smfc_fmi.backends import FLOAT_NUMERICS as NUMERICS
 from smfc_fmi.build.cffi_build import (
     CController,
     build_controller,
@@ -24,7 +26,6 @@ from smfc_fmi.build.cffi_build import (
     build_runtime,
     replay,
 )
-from smfc_fmi.codegen import NUMERICS
 from smfc_fmi.describe import (
     Bell,
     Controller,
@@ -268,15 +269,13 @@ GRID = ([-5.0 + 0.01 * i for i in range(1001)]
 @pytest.mark.parametrize("numeric", NUMERICS)
 def test_mf_kinds_match_reference(numeric: str, build_root: Path) -> None:
     rt = build_runtime(numeric, build_root=build_root)
-    kinds = {"trap": rt.lib.SMFC_MF_TRAP, "lshoulder": rt.lib.SMFC_MF_LSHOULDER,
-             "rshoulder": rt.lib.SMFC_MF_RSHOULDER, "gauss": rt.lib.SMFC_MF_GAUSS,
-             "bell": rt.lib.SMFC_MF_BELL, "sigmoid": rt.lib.SMFC_MF_SIGMOID}
     for mf in MFS:
         low = mf.lower()
-        cmf = rt.ffi.new("smfc_mf_f *", {"kind": kinds[low["kind"]],
-                                       "p": low["coeffs"] + [0.0] * (4 - len(low["coeffs"]))})
+        kind = getattr(rt.lib, catalog.MF_KINDS[low.kind].enum)  # the value of smfc_enums.h
+        cmf = rt.ffi.new("smfc_mf_f *", {"kind": kind,
+                                       "p": list(low.coeffs) + [0.0] * (4 - len(low.coeffs))})
         for x in GRID:
-            want, got = mf_eval(low["kind"], low["coeffs"], x), rt.lib.smfc_mf_eval_f(cmf, x)
+            want, got = mf_eval(low.kind, low.coeffs, x), rt.lib.smfc_mf_eval_f(cmf, x)
             if math.isnan(want):
                 assert math.isnan(got), (low, x)
             elif numeric == "float64":

@@ -24,7 +24,7 @@ from smfc_fmi.build import cffi_build
 from smfc_fmi.build.cc import compile_objects
 from smfc_fmi.build.cffi_build import build_controller, build_executable, build_fix_runtime, replay
 from smfc_fmi.codegen import render_controller, write_controller
-from smfc_fmi.codegen.numeric import formats, fuzzy_system, q_raw
+from smfc_fmi.backends.fixed import formats, fuzzy_system, q_raw
 from smfc_fmi.describe import (
     Bell,
     Controller,
@@ -122,7 +122,7 @@ def test_formats_come_from_the_plan(tmp_path: Path) -> None:
     b = write_controller(PLANS["fuzzy_gain"], "q16.16", tmp_path / "b")
     assert [p.read_bytes() for p in a] == [p.read_bytes() for p in b]
     assert {"smfc_fix.c", "smfc_fuzzy_q.c", "numeric.json"} <= {p.name for p in a}
-    fz = fuzzy_system(PLANS["fuzzy_gain"]["fuzzy_systems"][0])
+    fz = fuzzy_system(PLANS["fuzzy_gain"].fuzzy_systems[0])
     assert fz["frac"] == 29 and fz["inputs"][0]["frac"] == 29  # consequents <= 2, |s| MFs <= 1.2
 
 
@@ -236,10 +236,10 @@ def _qmf(rt, mf, fs_range=(-5.0, 5.0)):
 
 def _mf_bound(low: dict, fx: int) -> float:
     """MF_LSB plus |max slope| 2^(29 - fx): the breakpoints lie on the input's grid."""
-    c = low["coeffs"]
+    c = low.coeffs
     slope = {"trap": lambda: max(abs(c[2]), abs(c[3])), "lshoulder": lambda: abs(c[1]),
              "rshoulder": lambda: abs(c[1]), "gauss": lambda: math.sqrt(2 * c[1] / math.e),
-             "sigmoid": lambda: abs(c[0]) / 4}[low["kind"]]()
+             "sigmoid": lambda: abs(c[0]) / 4}[low.kind]()
     return MF_LSB + slope * 2.0 ** (29 - fx)
 
 
@@ -252,7 +252,7 @@ def test_mf_grades_lsb_and_tails(rt, mf) -> None:
     for x in [-5.0 + 0.001 * i for i in range(10001)] + [RNG.uniform(-lim, lim)
                                                          for _ in range(2000)]:
         r = _q(x, fx)
-        want = mf_eval(low["kind"], low["coeffs"], r / 2.0**fx) * ONE30
+        want = mf_eval(low.kind, low.coeffs, r / 2.0**fx) * ONE30
         got = rt.lib.smfc_mf_eval_q(cmf, r)
         assert 0 <= got <= 1 << 30
         worst = max(worst, abs(got - want))
@@ -261,13 +261,13 @@ def test_mf_grades_lsb_and_tails(rt, mf) -> None:
     # still has exp(-w) > 0 there: the grade underflows in fixed point first, as documented)
     for r in (QMAX, -QMAX, -(2**31)):
         got = rt.lib.smfc_mf_eval_q(cmf, r)
-        want = mf_eval(low["kind"], low["coeffs"], r / 2.0**fx) * ONE30
+        want = mf_eval(low.kind, low.coeffs, r / 2.0**fx) * ONE30
         assert abs(got - want) <= _mf_bound(low, fx)
-    if low["kind"] == "gauss":
-        m, k = low["coeffs"]
+    if low.kind == "gauss":
+        m, k = low.coeffs
         d = math.sqrt(21.6 / k)  # exp(-21.6) * 2^30 = 0.44 LSB: rounds to 0
         assert rt.lib.smfc_mf_eval_q(cmf, _q(m + d, fx)) == 0
-        assert mf_eval("gauss", low["coeffs"], m + d) > 0.0
+        assert mf_eval("gauss", low.coeffs, m + d) > 0.0
 
 
 # -- log2, pow and the generalized bell ------------------------------------------------------------
@@ -376,7 +376,7 @@ def test_bell_grades_lsb(pw, p2b: float, a: float, c: float) -> None:
     worst = 0.0
     raws = [_q(x, fx) for x in xs] + [QMAX, -QMAX, -(2**31)]
     for r in raws:
-        want = mf_eval("bell", low["coeffs"], r / 2.0**fx) * ONE30
+        want = mf_eval("bell", low.coeffs, r / 2.0**fx) * ONE30
         got = pw.lib.smfc_mf_eval_q(cmf, r)
         assert 0 <= got <= 1 << 30
         worst = max(worst, abs(got - want))
@@ -419,7 +419,7 @@ def test_bell_controller_in_fixed_point(build_root: Path, tmp_path: Path) -> Non
     rep = formats(plan)
     fy = rep["fuzzy_systems"]["b"]["output"]["frac"]
     c, ref = build_controller(plan, "q16.16", build_root=build_root), ReferenceController(plan)
-    fs = T1System(plan["fuzzy_systems"][0])
+    fs = T1System(plan.fuzzy_systems[0])
     worst = 0.0
     pts = [(RNG.uniform(-1.0, 1.0), RNG.uniform(-2.0, 2.0)) for _ in range(3000)]
     pts += [(a, b) for a in (-1.0, -0.5, 0.0, 0.5, 1.0, 0.9) for b in (-2.0, -1.0, 0.0, 1.0, 2.0)]

@@ -25,7 +25,7 @@ from smfc_fmi.build import cffi_build
 from smfc_fmi.build.cc import compile_objects
 from smfc_fmi.build.cffi_build import build_controller, build_executable, replay
 from smfc_fmi.codegen import render_controller, write_controller
-from smfc_fmi.codegen.numeric import formats, it2_system, q_raw
+from smfc_fmi.backends.fixed import formats, it2_system, q_raw
 from smfc_fmi.describe import (
     Bell,
     Controller,
@@ -124,11 +124,11 @@ def _qit2(rt, mf):
 
 
 def _slope(low: dict) -> float:
-    c = low["coeffs"]
-    k = {"it2_gmean": lambda: c[3], "it2_gsigma": lambda: max(c[1], c[2])}.get(low["kind"])
+    c = low.coeffs
+    k = {"it2_gmean": lambda: c[3], "it2_gsigma": lambda: max(c[1], c[2])}.get(low.kind)
     if k is not None:
         return math.sqrt(2 * k() / math.e)
-    return {"it2_twidth": lambda: max(c[1], c[2]), "it2_tcentre": lambda: c[3]}[low["kind"]]()
+    return {"it2_twidth": lambda: max(c[1], c[2]), "it2_tcentre": lambda: c[3]}[low.kind]()
 
 
 @pytest.mark.parametrize("mf", IT2_MFS, ids=lambda m: type(m).__name__)
@@ -142,15 +142,15 @@ def test_it2_grades_lsb_and_tails(rt, mf) -> None:
     xs = [-5.0 + 0.001 * i for i in range(10001)] + [RNG.uniform(-lim, lim) for _ in range(2000)]
     for r in [q_raw(x, fx) for x in xs] + [QMAX, -QMAX, -(2**31)]:
         rt.lib.smfc_it2_mf_eval_q(cmf, r, lo, hi)
-        wl, wh = it2_mf_eval(low["kind"], low["coeffs"], r / 2.0**fx)
+        wl, wh = it2_mf_eval(low.kind, low.coeffs, r / 2.0**fx)
         assert 0 <= lo[0] <= hi[0] <= 1 << 30, r
         worst = max(worst, abs(lo[0] - wl * ONE30), abs(hi[0] - wh * ONE30))
     assert worst <= bound, (worst, bound)
-    if low["kind"] == "it2_gmean":  # far tail: 0 in fixed point, > 0 in float64 (documented)
-        m1, m2, _, k = low["coeffs"]
+    if low.kind == "it2_gmean":  # far tail: 0 in fixed point, > 0 in float64 (documented)
+        m1, m2, _, k = low.coeffs
         x = m2 + math.sqrt(21.6 / k)
         rt.lib.smfc_it2_mf_eval_q(cmf, q_raw(x, fx), lo, hi)
-        assert lo[0] == 0 and hi[0] == 0 and it2_mf_eval(low["kind"], low["coeffs"], x)[1] > 0
+        assert lo[0] == 0 and hi[0] == 0 and it2_mf_eval(low.kind, low.coeffs, x)[1] > 0
 
 
 #: the elliptic MF (1 - r^a)^(1/a), r = |x - c| / d with c and d on the input's grid (the
@@ -243,7 +243,7 @@ def test_elliptic_controller_in_fixed_point(root: Path, tmp_path: Path) -> None:
     rep = formats(plan)
     fy = rep["fuzzy_systems"]["el"]["output"]["frac"]
     c, ref = build_controller(plan, "q16.16", build_root=root), ReferenceController(plan)
-    fs = IT2System(plan["fuzzy_systems"][0])
+    fs = IT2System(plan.fuzzy_systems[0])
     rng = random.Random(7)
     pts = [(rng.uniform(-1.0, 1.0), rng.uniform(-2.0, 2.0)) for _ in range(3000)]
     pts += [(a, b) for a in (-1.0, -0.5, 0.0, 0.5, 1.0) for b in (-2.0, -1.0, 0.0, 1.0, 2.0)]
@@ -432,7 +432,7 @@ def test_it2_systems_in_controllers_lsb(root: Path, n: int) -> None:
     assert fy == {3: 27, 5: 26}[n]  # n max|c| 2^f < 2^31
     c, ref = build_controller(plan, "q16.16", build_root=root), ReferenceController(plan)
     names = plan.names("outputs")
-    km = IT2System(plan["fuzzy_systems"][0])
+    km = IT2System(plan.fuzzy_systems[0])
     worst: dict[str, float] = {}
     rng = random.Random(n)
     pts = [(rng.uniform(-1, 1), rng.uniform(-1, 1)) for _ in range(1500)]
@@ -510,11 +510,11 @@ def _extras_plan():
 
 def test_extra_outputs_and_first_order_tsk(root: Path) -> None:
     plan = _extras_plan()
-    assert plan["fuzzy_systems"][1]["order"] == 1
+    assert plan.fuzzy_systems[1].order == 1
     rep = formats(plan)
     c, ref = build_controller(plan, "q16.16", build_root=root), ReferenceController(plan)
     names = plan.names("outputs")
-    fel = IT2System(plan["fuzzy_systems"][0])
+    fel = IT2System(plan.fuzzy_systems[0])
     worst: dict[str, float] = {}
     rng = random.Random(3)
     for _ in range(1500):
@@ -555,7 +555,7 @@ def test_sanitized_replay_it2(tmp_path: Path) -> None:
     extreme = [0.0, 0.3, -0.7, 1.0, -1.0, 3.5, 1e6, -1e300, math.inf, -math.inf, math.nan]
     for plan in (EX.controller().lower(), _bank(3).lower(), _extras_plan(), _ellip_plan()):
         exe = build_executable(plan, "q16.16", tmp_path / plan.name, cc="gcc", sanitize=True)
-        n_in = len(plan["inputs"])
+        n_in = len(plan.inputs)
         rows = [[RNG.choice(extreme) if RNG.random() < 0.5 else RNG.uniform(-1.2, 1.2)
                  for _ in range(n_in)] for _ in range(300)]
         outs, flags, err = replay(exe, rows, env=env)
@@ -587,5 +587,5 @@ def test_it2_example_tables_in_fixed_point() -> None:
     assert rep["fuzzy_systems"]["fz"] == {
         "inputs": {"s_n": {"frac": 29, "q": "Q3.29"}, "ds_n": {"frac": 29, "q": "Q3.29"}},
         "output": {"frac": 26, "q": "Q6.26"}, "type": "it2", "reducer": "sortfree"}
-    fs = IT2System(plan["fuzzy_systems"][0])
+    fs = IT2System(plan.fuzzy_systems[0])
     assert fs.reducer == "sortfree"

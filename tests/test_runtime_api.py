@@ -18,7 +18,7 @@ from conftest import ROOT, load_example, require_tool
 from smfc_fmi.build import target as tgt
 from smfc_fmi.build.cc import STRICT_FLAGS
 from smfc_fmi.codegen import render as render_mod
-from smfc_fmi.codegen.numeric import q_raw
+from smfc_fmi.backends.fixed import q_raw
 from smfc_fmi.codegen.render import render_config, render_controller, write_controller
 from smfc_fmi.codegen.runtime_version import RUNTIME_VERSION
 from smfc_fmi.fuzzy import type_reduce
@@ -375,7 +375,7 @@ def test_float32_bit_exact_under_every_compiler_and_flags(tmp_path: Path) -> Non
     rec = tgt.record(plan, "float32", run=run, steps=CONTRACTION_STEPS)
     assert len(rec.inputs) == CONTRACTION_STEPS and "closed loop" in rec.source
     pack = [struct.unpack("<I", struct.pack("<f", v))[0] for v in (x for r in rec.inputs for x in r)]
-    n_in = len(plan["inputs"])
+    n_in = len(plan.inputs)
     lines = [" ".join(f"{u:08x}" for u in pack[k:k + n_in]) for k in range(0, len(pack), n_in)]
     (tmp_path / "inputs.txt").write_text("\n".join(lines) + "\n")
     want = [" ".join(f"{struct.unpack('<I', struct.pack('<f', y))[0]:08x}" for y in row) + f" {f}"

@@ -15,6 +15,8 @@ BACKENDS: dict[str, Backend] = {b.name: b for b in (
     FloatBackend("float64", "double"), FloatBackend("float32", "float"), FixedBackend("q16.16"))}
 #: every numeric, in the order the CLI lists them
 NUMERICS: tuple[str, ...] = tuple(BACKENDS)
+#: the float numerics (host libm / smfc_math.h arithmetic)
+FLOAT_NUMERICS: tuple[str, ...] = tuple(n for n, b in BACKENDS.items() if not b.fixed)
 
 
 def get(numeric: str | Backend) -> Backend:
@@ -27,4 +29,4 @@ def get(numeric: str | Backend) -> Backend:
     return b
 
 
-__all__ = ["BACKENDS", "NUMERICS", "Backend", "FixedBackend", "FloatBackend", "get"]
+__all__ = ["BACKENDS", "FLOAT_NUMERICS", "NUMERICS", "Backend", "FixedBackend", "FloatBackend", "get"]

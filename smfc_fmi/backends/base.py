@@ -119,6 +119,8 @@ class Backend(ABC):
     host_note: str
     #: fixed point (raw integer values with per-value formats)
     fixed: bool = False
+    #: the c_runtime/ files of a controller without fuzzy systems
+    base_runtime: tuple[str, ...] = COMMON_RUNTIME
 
     @abstractmethod
     def printer(self, ir: StepIR) -> Printer: ...

@@ -638,6 +638,7 @@ class FixedBackend(Backend):
     """Q formats per value from the declared ranges; int32 raw values (``smfc_q``)."""
 
     fixed = True
+    base_runtime = COMMON_RUNTIME + ("smfc_fix.h", "smfc_fix.c", "smfc_fix_host.h")
 
     def __init__(self, name: str = "q16.16") -> None:
         self.name = name
@@ -661,7 +662,7 @@ class FixedBackend(Backend):
         return ("smfc_fzx_q.h",) if extended else ("smfc_fuzzy_q.h",)
 
     def runtime_files(self, plan: Plan, extended: bool) -> tuple[str, ...]:
-        names = COMMON_RUNTIME + ("smfc_fix.h", "smfc_fix.c", "smfc_fix_host.h")
+        names = self.base_runtime
         if plan.fuzzy_systems:
             names += ("smfc_fuzzy_q.h", "smfc_fuzzy_q.c")
         if extended:

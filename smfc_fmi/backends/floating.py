@@ -107,6 +107,7 @@ class FloatPrinter(Printer):
 
 class FloatBackend(Backend):
     fixed = False
+    base_runtime = COMMON_RUNTIME + ("smfc_math.h",)
 
     def __init__(self, name: str, ctype: str) -> None:
         self.name = name
@@ -148,7 +149,7 @@ class FloatBackend(Backend):
         return ("smfc_fuzzy.h", "smfc_fzx.h") if extended else ("smfc_fuzzy.h",)
 
     def runtime_files(self, plan: Plan, extended: bool) -> tuple[str, ...]:
-        names = COMMON_RUNTIME + ("smfc_math.h",)
+        names = self.base_runtime
         if plan.fuzzy_systems:
             names += FUZZY_RUNTIME
         if extended:

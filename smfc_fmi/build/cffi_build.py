@@ -24,11 +24,10 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-from ..codegen.cexpr import C_TYPES
-from ..codegen.numeric import is_fixed
+from ..backends import Backend, get
+from ..backends.floating import FUZZY_RUNTIME
 from ..codegen.render import (
-    FUZZY_RUNTIME_FILES,
-    RUNTIME_FILES,
+    HOST_ONLY,
     render_cdef,
     render_config,
     render_controller,
@@ -201,20 +200,20 @@ def build_controller(plan: Plan, numeric: str = "float64", cc: str | None = None
         src = work / "src"
         write_controller(plan, numeric, src)
         sources = controller_sources(plan, numeric, src)
-        header = f"{plan.name}_host.h" if is_fixed(numeric) else f"{plan.name}.h"
-        _cffi_module(modname, render_cdef(plan, numeric), header, src, sources,
+        _cffi_module(modname, render_cdef(plan, numeric), f"{plan.name}_host.h", src, sources,
                      compiler, sanitize, work)
 
     mod, final = cached_module(_root(build_root), modname, build)
     return CController(plan, numeric, mod, final / "src")
 
 
-def controller_sources(plan: Plan, numeric: str, src: Path, host: bool = True) -> list[Path]:
-    """The C files of a written controller (``host``: with the fixed-point double boundary)."""
+def controller_sources(plan: Plan, numeric: str | Backend, src: Path, host: bool = True) -> list[Path]:
+    """The C files of a written controller (``host``: with the double boundary NAME_host.c;
+    a target build leaves it out, see :data:`~smfc_fmi.codegen.render.HOST_ONLY`)."""
     out = [src / f"{plan.name}.c",
            *(src / p.name for p in runtime_files(plan, numeric) if p.suffix == ".c")]
-    if host and is_fixed(numeric):
-        out.append(src / f"{plan.name}_host.c")
+    if host:
+        out.append(src / f"{plan.name}{HOST_ONLY[0]}")
     return out
 
 
@@ -247,8 +246,10 @@ def build_runtime_module(prefix: str, numeric: str, names: Sequence[str], cdef: 
 def build_runtime(numeric: str = "float64", cc: str | None = None,
                   build_root: str | Path | None = None) -> Any:
     """The fuzzy runtime alone as a cffi module (``.ffi``, ``.lib.smfc_mf_eval_f``, ...)."""
-    return build_runtime_module(f"runtime_{numeric}", numeric, FUZZY_RUNTIME_FILES + RUNTIME_FILES,
-                                f"typedef {C_TYPES[numeric]} smfc_real;\n{_RUNTIME_CDEF}",
+    b = get(numeric)
+    names = FUZZY_RUNTIME + b.base_runtime
+    return build_runtime_module(f"runtime_{b.name}", b.name, names,
+                                f"typedef {b.value_type} smfc_real;\n{_RUNTIME_CDEF}",
                                 ["smfc_fuzzy.h"], cc, build_root)
 
 
@@ -302,54 +303,48 @@ class CController:
     """The compiled controller with the API of :class:`smfc_fmi.reference.ReferenceController`.
 
     ``lib``/``ffi`` are the cffi module's, ``instance`` is the ``NAME_t *`` being stepped and
-    ``source_dir`` holds the C it was built from. A fixed-point build (numeric ``q16.16``)
-    takes and gives doubles through the generated host boundary (``NAME_step_d`` ...):
-    inputs are rounded to their Q formats, outputs converted exactly; ``step_raw`` steps
-    with raw Q inputs and returns raw outputs.
+    ``source_dir`` holds the C it was built from. Every numeric takes and gives doubles
+    through the generated host boundary (``NAME_step_d`` ...): float32 inputs are rounded to
+    float, fixed-point inputs to their Q formats, outputs are converted exactly; ``step_raw``
+    steps with the values the C sees (floats or raw Q integers).
     """
 
-    def __init__(self, plan: Plan, numeric: str, module: Any, source_dir: Path) -> None:
+    def __init__(self, plan: Plan, numeric: str | Backend, module: Any, source_dir: Path) -> None:
+        b = get(numeric)
         self.plan = plan
-        self.numeric = numeric
+        self.numeric = b.name
+        self.backend = b
         self.ffi = module.ffi
         self.lib = module.lib
         self.source_dir = source_dir
         n = plan.name
-        self._n_in = len(plan["inputs"])
-        self._n_out = len(plan["outputs"])
+        self._n_in = len(plan.inputs)
+        self._n_out = len(plan.outputs)
         self._params = plan.names("parameters")
         self._states = plan.names("states")
         self.instance = self.ffi.new(f"{n}_t *")
-        self._init = getattr(self.lib, f"{n}_init")
-        self._reset = getattr(self.lib, f"{n}_reset")
-        self._step_v = getattr(self.lib, f"{n}_step_v")
-        self.fixed = is_fixed(numeric)
-        vt = "smfc_q" if self.fixed else "smfc_real"
-        self._in = self.ffi.new(f"{vt}[]", max(self._n_in, 1))
-        self._out = self.ffi.new(f"{vt}[]", self._n_out)
-        if self.fixed:
-            self._step_d = getattr(self.lib, f"{n}_step_d")
-            self._to_q = getattr(self.lib, f"{n}_inputs_to_q")
-            self._get_p = getattr(self.lib, f"{n}_get_param_d")
-            self._set_p = getattr(self.lib, f"{n}_set_param_d")
-            self._get_x = getattr(self.lib, f"{n}_get_state_d")
-            self._in_d = self.ffi.new("double[]", max(self._n_in, 1))
-            self._out_d = self.ffi.new("double[]", self._n_out)
+        self.fixed = b.fixed
+        lib = self.lib
+        self._init, self._reset = getattr(lib, f"{n}_init"), getattr(lib, f"{n}_reset")
+        self._step_v, self._step_d = getattr(lib, f"{n}_step_v"), getattr(lib, f"{n}_step_d")
+        self._from_d = getattr(lib, f"{n}_inputs_from_d")
+        self._get_p, self._set_p = getattr(lib, f"{n}_get_param_d"), getattr(lib, f"{n}_set_param_d")
+        self._get_x = getattr(lib, f"{n}_get_state_d")
+        self._in = self.ffi.new(f"{b.ctype}[]", max(self._n_in, 1))
+        self._out = self.ffi.new(f"{b.ctype}[]", self._n_out)
+        self._in_d = self.ffi.new("double[]", max(self._n_in, 1))
+        self._out_d = self.ffi.new("double[]", self._n_out)
         self._init(self.instance)
 
     @property
     def params(self) -> list[float]:
         """Current parameter values in plan order."""
-        if self.fixed:
-            return [float(self._get_p(self.instance, i)) for i in range(len(self._params))]
-        return [float(getattr(self.instance.p, k)) for k in self._params]
+        return [float(self._get_p(self.instance, i)) for i in range(len(self._params))]
 
     @property
     def states(self) -> list[float]:
         """Current state values in plan order."""
-        if self.fixed:
-            return [float(self._get_x(self.instance, i)) for i in range(len(self._states))]
-        return [float(getattr(self.instance.x, k)) for k in self._states]
+        return [float(self._get_x(self.instance, i)) for i in range(len(self._states))]
 
     def reset(self) -> None:
         """States back to their initial values (parameters are kept)."""
@@ -358,31 +353,23 @@ class CController:
     def set_parameter(self, name: str, value: float) -> None:
         if name not in self._params:
             raise DescriptionError("parameter", name, f"unknown; known: {sorted(self._params)}")
-        if self.fixed:
-            self._set_p(self.instance, self._params.index(name), float(value))
-            return
-        setattr(self.instance.p, name, float(value))
+        self._set_p(self.instance, self._params.index(name), float(value))
 
     def step(self, inputs: Sequence[float]) -> tuple[tuple[float, ...], int]:
         """One sample: ``(outputs in plan order, SMFC_FLAG_* bits)``."""
         if len(inputs) != self._n_in:
             raise ValueError(f"expected {self._n_in} inputs, got {len(inputs)}")
-        if self.fixed:
-            self._in_d[0:self._n_in] = inputs
-            flags = self._step_d(self.instance, self._in_d, self._out_d)
-            return tuple(self.ffi.unpack(self._out_d, self._n_out)), int(flags)
-        self._in[0:self._n_in] = inputs
-        flags = self._step_v(self.instance, self._in, self._out)
-        return tuple(self.ffi.unpack(self._out, self._n_out)), int(flags)
+        self._in_d[0:self._n_in] = inputs
+        flags = self._step_d(self.instance, self._in_d, self._out_d)
+        return tuple(self.ffi.unpack(self._out_d, self._n_out)), int(flags)
 
     def raw_inputs(self, inputs: Sequence[float]) -> list[int | float]:
         """The inputs as the generated C sees them: float32-rounded values, or raw Q integers
         (fixed point, rounded by the host boundary)."""
-        if self.fixed:
-            self._in_d[0:self._n_in] = inputs
-            self._to_q(self._in_d, self._in)
-            return [int(v) for v in self.ffi.unpack(self._in, self._n_in)]
-        return [float(self.ffi.cast("smfc_real", v)) for v in inputs]
+        self._in_d[0:self._n_in] = inputs
+        self._from_d(self._in_d, self._in)
+        vals = self.ffi.unpack(self._in, self._n_in)
+        return [int(v) for v in vals] if self.fixed else [float(v) for v in vals]
 
     def step_raw(self, raw: Sequence[int | float]) -> tuple[tuple[int | float, ...], int]:
         """One step on raw inputs (``raw_inputs``); outputs raw (Q integers or floats)."""

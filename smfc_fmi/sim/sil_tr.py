@@ -17,12 +17,13 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+from .. import catalog
+from ..backends import FLOAT_NUMERICS, get
 from ..build.cffi_build import ENUMS_CDEF, build_runtime_module, cache_root
 from ..codegen.render import render_config
 from ..fuzzy.reducers import parse_options, validate
 from ..paths import runtime_dir
 
-NUMERICS = {"float64": "double", "float32": "float"}
 
 
 def source_files() -> list[Path]:
@@ -33,8 +34,7 @@ def source_files() -> list[Path]:
 
 
 #: the smfc_tr_method enumerator of each method
-C_METHODS = {m: f"SMFC_TR_{m.upper()}" for m in
-             ("km", "ekm", "iasc", "eiasc", "sortfree", "nt", "bmm", "first_order", "wm")}
+C_METHODS = {m: r.enum for m, r in catalog.REDUCERS.items()}
 
 _ARGS = "const smfc_real *, const smfc_real *, const smfc_real *, const smfc_real *, size_t"
 CDEF = "\n".join([
@@ -49,8 +49,8 @@ CDEF = "\n".join([
 
 
 def _check(numeric: str) -> str:
-    if numeric not in NUMERICS:
-        raise ValueError(f"numeric = {numeric!r}: expected one of {sorted(NUMERICS)}")
+    if numeric not in FLOAT_NUMERICS:
+        raise ValueError(f"numeric = {numeric!r}: expected one of {sorted(FLOAT_NUMERICS)}")
     return numeric
 
 
@@ -66,7 +66,7 @@ def write_sources(dest: Path, numeric: str) -> Path:
 @cache
 def load_module(numeric: str = "float64", cc: str | None = None) -> ModuleType:
     """The cffi module (``.ffi``, ``.lib``) of the reducers in ``numeric``, built on first use."""
-    ctype = NUMERICS[_check(numeric)]
+    ctype = get(_check(numeric)).value_type
     return build_runtime_module(f"tr_{numeric}", numeric, [p.name for p in source_files()],
                                 CDEF.format(ctype=ctype), ["smfc_tr.h"], cc, cache_root())
 
