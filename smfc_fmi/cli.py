@@ -73,7 +73,8 @@ def codegen(spec: str, numeric: str, out: str, run_name: str | None) -> None:
 @main.command()
 @click.argument("spec", type=click.Path(exists=True, dir_okay=False))
 @click.option("--fmi", "fmi_version", default="2", type=click.Choice(["2", "3"]), show_default=True)
-@click.option("--numeric", default="float64", type=click.Choice(["float64", "float32"]))
+@click.option("--numeric", default="float64", type=click.Choice(list(ALL_NUMERICS)),
+              help="float64 or float32 (fixed-point FMUs are refused)")
 @click.option("--out", "out", required=True, type=click.Path(dir_okay=False))
 @click.option("--run", "run_name", default=None, help="controller to export (when SPEC has several)")
 def fmu(spec: str, fmi_version: str, numeric: str, out: str, run_name: str | None) -> None:

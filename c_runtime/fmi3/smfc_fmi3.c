@@ -3,7 +3,7 @@
  * Exports every function of fmi3Functions.h. Names are unprefixed unless the build defines
  * FMI3_FUNCTION_PREFIX (opt-in, for static linking): a shared library built from the
  * sources by `fmpy compile` or any CMake build loads without extra flags. The functions map
- * onto the same version-neutral core as FMI 2 (../fmi2/smfc_fmu_core.h). Supported: Float64
+ * onto the same version-neutral core as FMI 2 (../fmu/smfc_fmu_core.h). Supported: Float64
  * and Float32 get/set (time is the independent variable, read-only), initialization, doStep,
  * Terminate, Reset, FMU states and their serialisation, logging. Everything else (Model
  * Exchange, Scheduled Execution, event mode, clocks, configuration mode, derivatives,

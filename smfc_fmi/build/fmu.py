@@ -1,11 +1,11 @@
 """FMI 2.0 and FMI 3.0 co-simulation FMUs of plants (``fmus/<name>/``) and controllers (plans).
 
 Every FMU is one FMI adapter (``c_runtime/fmi2/smfc_fmi2.c`` or ``c_runtime/fmi3/smfc_fmi3.c``)
-on the version-neutral core ``c_runtime/fmi2/smfc_fmu_core.c``, compiled with one model file
-(see ``c_runtime/fmi2/smfc_fmu_model.h``, the same interface for both versions) and a generated
+on the version-neutral core ``c_runtime/fmu/smfc_fmu_core.c``, compiled with one model file
+(see ``c_runtime/fmu/smfc_fmu_model.h``, the same interface for both versions) and a generated
 ``smfc_fmu_config.h``. The variable list that feeds the config header also feeds
-``modelDescription.xml`` (one jinja2 template per FMI version for plants and controllers), so
-value references and bounds are written once. The archive holds
+``modelDescription.xml`` (one jinja2 template per FMI version for plants and controllers, in
+``templates/fmu/``), so value references and bounds are written once. The archive holds
 ``binaries/<platform>/<modelIdentifier>.so`` (``linux64`` for FMI 2, ``x86_64-linux`` for
 FMI 3), ``sources/`` with every file needed to rebuild the binary (listed in ``<SourceFiles>``
 for FMI 2, in ``sources/buildDescription.xml`` for FMI 3; ``fmpy compile`` works on both) and
@@ -25,13 +25,12 @@ import shutil
 import tempfile
 import zipfile
 from collections.abc import Mapping, Sequence
-from functools import cache
 from pathlib import Path
 from typing import Any
 
-import jinja2
-
 from .. import __version__ as _version
+from ..codegen.jinja import environment
+from ..codegen.render import render_controller, runtime_files
 from ..errors import BuildError, DescriptionError
 from ..paths import plants_dir, runtime_dir, templates_dir
 from ..plan import Plan
@@ -110,13 +109,16 @@ BAD_INPUTS: tuple[tuple[str, str, str], ...] = (
 )
 
 FMI_VERSIONS: tuple[int, ...] = (2, 3)
+#: the numerics a controller FMU is built in (fixed-point FMUs do not exist yet)
+FMU_NUMERICS: tuple[str, ...] = ("float64", "float32")
 _HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
             3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 #: (c_runtime subfolder, file) of each version's layer: the adapter plus the shared core
-_CORE = (("fmi2", "smfc_fmu_core.c"), ("fmi2", "smfc_fmu_core.h"), ("fmi2", "smfc_fmu_model.h"))
+_CORE = (("fmu", "smfc_fmu_core.c"), ("fmu", "smfc_fmu_core.h"), ("fmu", "smfc_fmu_model.h"))
 _LAYER = {2: (("fmi2", "smfc_fmi2.c"), *_CORE), 3: (("fmi3", "smfc_fmi3.c"), *_CORE)}
-_TEMPLATES = ("modelDescription2.xml.j2", "modelDescription3.xml.j2", "buildDescription.xml.j2",
-              "smfc_fmu_config.h.j2", "fmu_controller_model.c.j2")
+_TEMPLATES = tuple(f"fmu/{n}" for n in (
+    "modelDescription2.xml.j2", "modelDescription3.xml.j2", "buildDescription.xml.j2",
+    "smfc_fmu_config.h.j2", "fmu_controller_model.c.j2"))
 _KINDS = {("parameter", "fixed"): "SMFC_FMU_PARAMETER_FIXED",
           ("parameter", "tunable"): "SMFC_FMU_PARAMETER_TUNABLE",
           ("input", "continuous"): "SMFC_FMU_INPUT", ("input", "discrete"): "SMFC_FMU_INPUT",
@@ -125,13 +127,6 @@ _KINDS = {("parameter", "fixed"): "SMFC_FMU_PARAMETER_FIXED",
 _C_TYPES = {"Float64": "SMFC_FMU_FLOAT64", "Float32": "SMFC_FMU_FLOAT32"}
 _ZIP_DATE = (2000, 1, 1, 0, 0, 0)
 _MAX_VR = 1 << 16
-
-
-@cache
-def _env() -> jinja2.Environment:
-    return jinja2.Environment(loader=jinja2.FileSystemLoader(str(templates_dir())),
-                              undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
-                              trim_blocks=True, lstrip_blocks=True, autoescape=False)
 
 
 def fmi_headers_dir() -> Path:
@@ -151,6 +146,16 @@ def _check_version(fmi_version: int) -> int:
     if fmi_version not in FMI_VERSIONS:
         raise BuildError(f"fmi_version={fmi_version!r}: must be one of {FMI_VERSIONS}")
     return int(fmi_version)
+
+
+def check_fmu_numeric(numeric: str) -> str:
+    """``numeric`` if a controller FMU can be built in it, else a DescriptionError naming it
+    (raised before anything is rendered or compiled)."""
+    if numeric not in FMU_NUMERICS:
+        raise DescriptionError("numeric", numeric, f"controller FMUs are built in "
+                               f"{' or '.join(FMU_NUMERICS)}; fixed-point FMUs are not "
+                               "supported yet")
+    return numeric
 
 
 def platform_dir(fmi_version: int) -> str:
@@ -325,7 +330,7 @@ def render_model_description(*, model_name: str, model_identifier: str, guid: st
                     else [index[d] for d in v["dependencies"]]}
                    for v in variables if v["causality"] == "output"]
         initial = [{"index": index[v["name"]]} for v in is_unknown]
-        return _env().get_template("modelDescription2.xml.j2").render(
+        return environment().get_template("fmu/modelDescription2.xml.j2").render(
             guid=guid, source_files=list(source_files), outputs=outputs,
             initial_unknowns=initial, **common)
     vr = {v["name"]: v["vr"] for v in variables}
@@ -333,7 +338,7 @@ def render_model_description(*, model_name: str, model_identifier: str, guid: st
                 else [vr[d] for d in v["dependencies"]]}
                for v in variables if v["causality"] == "output"]
     initial = [{"vr": v["vr"], "dependencies": None} for v in is_unknown]
-    return _env().get_template("modelDescription3.xml.j2").render(
+    return environment().get_template("fmu/modelDescription3.xml.j2").render(
         token=guid, time_vr=time_value_reference(variables), outputs=outputs,
         initial_unknowns=initial, **common)
 
@@ -341,7 +346,7 @@ def render_model_description(*, model_name: str, model_identifier: str, guid: st
 def render_build_description(model_identifier: str, description: str,
                              source_files: Sequence[str]) -> str:
     """``sources/buildDescription.xml`` of an FMI 3 source FMU."""
-    return _env().get_template("buildDescription.xml.j2").render(
+    return environment().get_template("fmu/buildDescription.xml.j2").render(
         model_identifier=model_identifier, description=description,
         source_files=list(source_files))
 
@@ -357,7 +362,7 @@ def render_fmu_config(model_identifier: str, guid: str, variables: Sequence[dict
     vr_index = [-1] * (max(v["vr"] for v in variables) + 1)
     for i, v in enumerate(variables):
         vr_index[v["vr"]] = i
-    return _env().get_template("smfc_fmu_config.h.j2").render(
+    return environment().get_template("fmu/smfc_fmu_config.h.j2").render(
         model_identifier=model_identifier, token=guid, variables=variables, vr_index=vr_index,
         fmi_version=version, time_vr=time_value_reference(variables) if version == 3 else None)
 
@@ -565,14 +570,13 @@ def build_controller_fmu(plan: Plan, out_path: Path, numeric: str = "float64",
     controller step for every sample instant in [t, t+h) with the inputs held, commits the
     state and holds the outputs between sample instants.
     """
-    from ..codegen.render import render_controller, runtime_files
-
+    check_fmu_numeric(numeric)
     version = _check_version(fmi_version)
     rendered = render_controller(plan, numeric)
     model_files = {n: t.encode() for n, t in rendered.items()
                    if n.endswith((".c", ".h")) and not n.startswith("main_")}
     model_files.update({p.name: p.read_bytes() for p in runtime_files(plan)})
-    model_files["model.c"] = _env().get_template("fmu_controller_model.c.j2").render(
+    model_files["model.c"] = environment().get_template("fmu/fmu_controller_model.c.j2").render(
         name=plan.name, digest=plan.digest, numeric=numeric, fmi_version=version,
         T=repr(float(plan.sample_time)), inputs=plan["inputs"], outputs=plan["outputs"],
         params=plan["parameters"], states=plan["states"]).encode()
@@ -587,8 +591,7 @@ def build_controller_fmu(plan: Plan, out_path: Path, numeric: str = "float64",
 
 def controller_fmu(plan: Plan, numeric: str = "float64", fmi_version: int = 2) -> Path:
     """The cached FMU of a controller plan, built when the plan or the sources changed."""
-    from ..codegen.render import render_controller, runtime_files
-
+    check_fmu_numeric(numeric)
     version = _check_version(fmi_version)
     rendered = {n: t.encode() for n, t in render_controller(plan, numeric).items()}
     rendered.update({p.name: p.read_bytes() for p in runtime_files(plan)})
@@ -622,9 +625,9 @@ def rebuild_from_sources(fmu_path: Path, out_path: Path, cmake_options: Mapping[
     return Path(out_path)
 
 
-__all__ = ["BAD_INPUTS", "FMI_VERSIONS", "LOG_CATEGORIES", "SAMPLING_CONVENTION",
+__all__ = ["BAD_INPUTS", "FMI_VERSIONS", "FMU_NUMERICS", "LOG_CATEGORIES", "SAMPLING_CONVENTION",
            "bad_inputs_markdown", "build_controller_fmu", "build_plant_fmu", "cache_dir",
-           "controller_fmu", "controller_guid", "controller_variables", "fmi2_headers_dir",
-           "fmi_headers_dir", "guid_from", "plant_fmu", "platform_dir", "rebuild_from_sources",
-           "render_build_description", "render_fmu_config", "render_model_description",
-           "time_value_reference"]
+           "check_fmu_numeric", "controller_fmu", "controller_guid", "controller_variables",
+           "fmi2_headers_dir", "fmi_headers_dir", "guid_from", "plant_fmu", "platform_dir",
+           "rebuild_from_sources", "render_build_description", "render_fmu_config",
+           "render_model_description", "time_value_reference"]

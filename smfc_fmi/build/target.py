@@ -40,7 +40,8 @@ from pathlib import Path
 from typing import Any
 
 from ..codegen.numeric import is_fixed, q_raw
-from ..codegen.render import _env, render_controller, write_controller
+from ..codegen.jinja import environment
+from ..codegen.render import render_controller, write_controller
 from ..errors import BuildError, DescriptionError, SimulationError
 from ..paths import runtime_dir
 from ..plan import Plan
@@ -181,7 +182,7 @@ def _skeleton_context(plan: Plan, numeric: str, encoders: Sequence[str] | None,
 def render_skeleton(plan: Plan, numeric: str, encoders: Sequence[str] | None = None,
                     pwm: Sequence[str] | None = None) -> str:
     """Text of ``main_lpc1768.c``: the 15 ms loop around ``NAME_step`` (see its header)."""
-    return _env().get_template("main_lpc1768.c.j2").render(
+    return environment().get_template("lpc1768/main_lpc1768.c.j2").render(
         _skeleton_context(plan, numeric, encoders, pwm))
 
 
@@ -199,10 +200,10 @@ def build_target(plan: Plan, numeric: str, out_dir: str | Path, mcu: str = "lpc1
     compiler = cc or arm.find_arm_cc()
     out = Path(out_dir)
     write_controller(plan, numeric, out)
-    env = _env()
+    env = environment()
     ctx = {"name": plan.name}
-    (out / f"bench_{plan.name}.c").write_text(env.get_template("bench_lpc1768.c.j2").render(ctx))
-    (out / "lpc1768.ld").write_text(env.get_template("lpc1768.ld.j2").render(ctx))
+    (out / f"bench_{plan.name}.c").write_text(env.get_template("lpc1768/bench_lpc1768.c.j2").render(ctx))
+    (out / "lpc1768.ld").write_text(env.get_template("lpc1768/lpc1768.ld.j2").render(ctx))
     (out / "main_lpc1768.c").write_text(render_skeleton(plan, numeric))
     for f in ("smfc_lpc1768.c", "smfc_lpc1768.h"):
         (out / f).write_text((runtime_dir() / f).read_text())

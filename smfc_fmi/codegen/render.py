@@ -8,17 +8,16 @@ with the runtime files and ``plan.json`` into a directory that builds on its own
 from __future__ import annotations
 
 import shutil
-from functools import cache
 from pathlib import Path
 from typing import Any
 
-import jinja2
-
 from ..errors import DescriptionError
-from ..paths import runtime_dir, templates_dir
+from ..paths import runtime_dir
 from ..plan import Plan
 from . import fuzzy_ext
 from .cexpr import C_TYPES, c_expr, c_literal, check_numeric, refs
+from .jinja import comment
+from .jinja import environment as _env
 from .numeric import FIXED_NUMERICS, is_fixed
 
 NUMERICS: tuple[str, ...] = ("float64", "float32")
@@ -43,18 +42,6 @@ _RESERVED = frozenset(
     "HUGE_VAL HUGE_VALF HUGE_VALL INFINITY NAN FP_INFINITE FP_NAN FP_NORMAL FP_SUBNORMAL FP_ZERO "
     "FP_FAST_FMA FP_FAST_FMAF FP_FAST_FMAL FP_ILOGB0 FP_ILOGBNAN MATH_ERRNO MATH_ERREXCEPT "
     "math_errhandling _Bool _Complex _Imaginary".split())
-
-
-@cache
-def _env() -> jinja2.Environment:
-    return jinja2.Environment(loader=jinja2.FileSystemLoader(str(templates_dir())),
-                              undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
-                              trim_blocks=True, lstrip_blocks=True, autoescape=False)
-
-
-def comment(text: str) -> str:
-    """Text safe inside a one-line ``/* */`` comment."""
-    return " ".join(str(text).split()).replace("*/", "* /").replace("??", "? ?")
 
 
 def _member(section: str, name: str) -> str:

@@ -1,7 +1,7 @@
 /* smfc_fmu_model.h -- the interface between the shared FMU layers and one model (a plant's
  * model.c or a rendered controller model.c). One interface for FMI 2.0 and FMI 3.0: the
  * version-neutral core (smfc_fmu_core.c) calls these functions, the thin adapters
- * smfc_fmi2.c and ../fmi3/smfc_fmi3.c map the FMI functions onto the core.
+ * ../fmi2/smfc_fmi2.c and ../fmi3/smfc_fmi3.c map the FMI functions onto the core.
  *
  * An FMU's sources are: one adapter, smfc_fmu_core.c/.h, this header, the fmi2*.h or fmi3*.h
  * headers, a generated smfc_fmu_config.h and the model's own C files.
@@ -26,6 +26,10 @@
 #define SMFC_FMU_MODEL_H
 
 #include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /* What the core needs to know about one real variable. */
 typedef enum {
@@ -84,5 +88,9 @@ void model_evaluate(ModelData *m, double t);
  * to a static string: logged as an event when OK, as the reason otherwise. A model must
  * bound its work per call (return SMFC_MODEL_ERROR when h asks for too much). */
 smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* SMFC_FMU_MODEL_H */

@@ -19,6 +19,10 @@
 
 #include "smfc_fmu_model.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 enum { SMFC_OK = 0, SMFC_WARNING = 1, SMFC_DISCARD = 2, SMFC_ERROR = 3, SMFC_FATAL = 4 };
 
 /* ---- state machine (bit masks) ---------------------------------------------------------- */
@@ -128,5 +132,9 @@ int smfc_fmu_serialize(smfc_fmu *c, const char *fn, const void *state, unsigned 
                        size_t size);
 int smfc_fmu_deserialize(smfc_fmu *c, const char *fn, const unsigned char *in, size_t size,
                          void **state);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* SMFC_FMU_CORE_H */
