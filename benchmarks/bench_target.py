@@ -3,7 +3,7 @@ against Q16.16 side by side, for every example controller, plus the issue's budg
 
     python benchmarks/bench_target.py [--profile-steps 2000] [--json out.json]
 
-Each row is ``smfc target`` (smfc_fmi.build.target.target_report): bit-exactness host vs
+Each row is ``smfc target`` (smfc_fmi.sim.target.target_report): bit-exactness host vs
 target over the recorded 10 s closed loop, cycles from the documented Cortex-M3 model. The
 budget line is the issue's goal for a 25-rule IT2 controller (5x5 Gaussian uncertain-mean MFs)
 with an adaptive gain: <= 1.5 % of a 15 ms period at 100 MHz (22 500 cycles), flash <= 16 KB,
@@ -24,8 +24,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from smfc_fmi.build.target import target_report  # noqa: E402
 from smfc_fmi.errors import SmfcError  # noqa: E402
+from smfc_fmi.sim.target import target_report  # noqa: E402
 
 BUDGET = {"cycles_15ms": 0.015 * 0.015 * 100e6, "flash": 16 * 1024, "ram": 2 * 1024}
 NUMERICS = ("float32", "q16.16")

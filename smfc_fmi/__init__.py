@@ -1,7 +1,132 @@
-"""smfc_fmi: sliding-mode fuzzy controllers from a Python description to C, SIL and FMI."""
+"""smfc_fmi: sliding-mode fuzzy controllers from a Python description to C, SIL and FMI.
 
+The public API, ``import smfc_fmi as sf``:
+
+- describing: ``sf.Controller``, ``sf.FuzzySystem``, ``sf.IT2FuzzySystem``, ``sf.Variable``,
+  ``sf.Rule``, ``sf.grid_rules``, ``sf.Linear``, the membership functions (``sf.Triangle``,
+  ``sf.Gaussian``, ``sf.IT2GaussianMean``, ...), the expression helpers (``sf.abs_``,
+  ``sf.sign``, ``sf.sat``, ``sf.sin``, ...), ``sf.adaptive_gain``, ``sf.linear_surface``,
+  ``sf.switching``, experiments (``sf.Experiment``, ``sf.Run``, ``sf.Plant``);
+- the plan and the errors: ``sf.Plan``, ``sf.DescriptionError``, ``sf.BuildError``,
+  ``sf.SimulationError``, ``sf.SmfcError``;
+- doing: ``sf.write_c(plan, numeric, out_dir)``, ``sf.build_fmu(plan, path, fmi=2|3,
+  numeric=...)``, ``sf.build_plant_fmu(name)``, ``sf.sil(plan, numeric)`` (the compiled
+  controller with the float64 reference in lockstep), ``sf.run_experiment(experiment, out)``,
+  ``sf.target_report(plan, numeric, out_dir)``, ``sf.load_spec(path)``;
+- type reducers: ``sf.type_reduce`` (Python) and ``sf.c_type_reducer`` (the C runtime's).
+
+The description layer is imported with the package; everything that needs a C compiler,
+cffi, fmpy or matplotlib is imported on first use (module ``__getattr__``). The ``smfc``
+command line is a thin layer over these names.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from ._version import __version__
+from .describe import (
+    Bell,
+    Controller,
+    FuzzySystem,
+    Gaussian,
+    IT2Elliptic,
+    IT2FuzzySystem,
+    IT2GaussianMean,
+    IT2GaussianSigma,
+    IT2TriangleCentre,
+    IT2TriangleWidth,
+    LeftShoulder,
+    Linear,
+    RightShoulder,
+    Rule,
+    Sigmoid,
+    Trapezoid,
+    Triangle,
+    Variable,
+    abs_,
+    adaptive_gain,
+    clip,
+    cos,
+    exp,
+    grid_rules,
+    linear_surface,
+    maximum,
+    minimum,
+    sat,
+    sign,
+    sin,
+    sqrt,
+    switching,
+    tanh,
+)
+from .describe.experiment import Experiment, Plant, Run
+from .describe.mf import IT2MembershipFunction, MembershipFunction
 from .errors import BuildError, DescriptionError, SimulationError, SmfcError
-from .plan import Plan
+from .fuzzy import type_reduce, wm_bounds
+from .plan import FLAG_NO_FIRE, FLAG_NONFINITE, Plan
 
-__version__ = "0.1.0"
-__all__ = ["BuildError", "DescriptionError", "Plan", "SimulationError", "SmfcError"]
+if TYPE_CHECKING:
+    from .api import build_fmu
+    from .build.fmu import FMU_NUMERICS, build_plant_fmu, plant_fmu
+    from .codegen.render import ALL_NUMERICS as NUMERICS
+    from .codegen.render import write_controller as write_c
+    from .sil_tr import c_type_reducer
+    from .sim.run import run_experiment
+    from .sim.sil import Lockstep, SteppedController, reference_controller, sil_controller
+    from .sim.sil import sil_controller as sil
+    from .sim.target import target_report
+    from .spec_file import Spec, load_spec
+    from .target.build import MCUS, TARGET_NUMERICS
+
+#: names imported on first use: name -> (module of smfc_fmi, attribute)
+_LAZY: dict[str, tuple[str, str]] = {
+    "build_fmu": ("api", "build_fmu"),
+    "FMU_NUMERICS": ("build.fmu", "FMU_NUMERICS"),
+    "build_plant_fmu": ("build.fmu", "build_plant_fmu"),
+    "plant_fmu": ("build.fmu", "plant_fmu"),
+    "NUMERICS": ("codegen.render", "ALL_NUMERICS"),
+    "write_c": ("codegen.render", "write_controller"),
+    "c_type_reducer": ("sil_tr", "c_type_reducer"),
+    "run_experiment": ("sim.run", "run_experiment"),
+    "Lockstep": ("sim.sil", "Lockstep"),
+    "SteppedController": ("sim.sil", "SteppedController"),
+    "reference_controller": ("sim.sil", "reference_controller"),
+    "sil_controller": ("sim.sil", "sil_controller"),
+    "sil": ("sim.sil", "sil_controller"),
+    "target_report": ("sim.target", "target_report"),
+    "Spec": ("spec_file", "Spec"),
+    "load_spec": ("spec_file", "load_spec"),
+    "MCUS": ("target.build", "MCUS"),
+    "TARGET_NUMERICS": ("target.build", "TARGET_NUMERICS"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    try:
+        module, attr = _LAZY[name]
+    except KeyError:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(f".{module}", __name__), attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
+
+__all__ = [
+    "Bell", "BuildError", "Controller", "DescriptionError", "Experiment", "FLAG_NONFINITE",
+    "FLAG_NO_FIRE", "FMU_NUMERICS", "FuzzySystem", "Gaussian", "IT2Elliptic", "IT2FuzzySystem",
+    "IT2GaussianMean", "IT2GaussianSigma", "IT2MembershipFunction", "IT2TriangleCentre",
+    "IT2TriangleWidth", "LeftShoulder", "Linear", "Lockstep", "MCUS", "MembershipFunction",
+    "NUMERICS", "Plan", "Plant", "RightShoulder", "Rule", "Run", "Sigmoid", "SimulationError",
+    "SmfcError", "Spec", "SteppedController", "TARGET_NUMERICS", "Trapezoid", "Triangle",
+    "Variable", "__version__", "abs_", "adaptive_gain", "build_fmu", "build_plant_fmu",
+    "c_type_reducer", "clip", "cos", "exp", "grid_rules", "linear_surface", "load_spec",
+    "maximum", "minimum", "plant_fmu", "reference_controller", "run_experiment", "sat", "sign",
+    "sil", "sil_controller", "sin", "sqrt", "switching", "tanh", "target_report", "type_reduce",
+    "wm_bounds", "write_c",
+]

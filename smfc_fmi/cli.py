@@ -1,16 +1,15 @@
-"""``smfc``: the command line, a thin layer over the Python API."""
+"""``smfc``: the command line, a thin layer over the public API (``import smfc_fmi as sf``)."""
 
 from __future__ import annotations
 
 import json
 import sys
+import tempfile
 from pathlib import Path
 
 import click
 
-from .codegen.render import ALL_NUMERICS
-from .errors import SmfcError
-from .spec_file import load_spec
+import smfc_fmi as sf
 
 
 def _log(msg: str) -> None:
@@ -20,10 +19,10 @@ def _log(msg: str) -> None:
 class _Group(click.Group):
     """Turns the package's own errors into one clear line and exit code 2."""
 
-    def invoke(self, ctx: click.Context):
+    def invoke(self, ctx: click.Context) -> object:
         try:
             return super().invoke(ctx)
-        except SmfcError as exc:
+        except sf.SmfcError as exc:
             click.echo(f"error: {exc}", err=True)
             sys.exit(2)
 
@@ -39,50 +38,44 @@ def main() -> None:
 @click.option("--out", "out", required=True, type=click.Path(file_okay=False),
               help="output directory (summary.json, CSVs, FMUs, plots)")
 @click.option("--run", "runs", multiple=True, help="run only these runs (repeatable)")
-@click.option("--numeric", "numerics", multiple=True, type=click.Choice(list(ALL_NUMERICS)),
+@click.option("--numeric", "numerics", multiple=True, type=click.Choice(list(sf.NUMERICS)),
               help="SIL numerics (repeatable; default: every numeric the controller supports)")
 def run(spec: str, out: str, runs: tuple[str, ...], numerics: tuple[str, ...]) -> None:
     """Run every closed loop SPEC declares: co-simulation of the FMUs and SIL of the C code."""
-    from .sim.run import run_experiment
-
-    s = load_spec(spec)
+    s = sf.load_spec(spec)
     if s.experiment is None:
         raise click.UsageError(f"{spec} declares no EXPERIMENT to run")
-    summary = run_experiment(s.experiment, Path(out), numerics or ALL_NUMERICS,
-                             list(runs) or None, log=_log)
+    summary = sf.run_experiment(s.experiment, Path(out), numerics or sf.NUMERICS,
+                                list(runs) or None, log=_log)
     click.echo(json.dumps({"runs": summary["runs"]}, indent=2, sort_keys=True))
 
 
 @main.command()
 @click.argument("spec", type=click.Path(exists=True, dir_okay=False))
-@click.option("--numeric", default="float64", type=click.Choice(list(ALL_NUMERICS)), show_default=True)
+@click.option("--numeric", default="float64", type=click.Choice(list(sf.NUMERICS)), show_default=True)
 @click.option("--out", "out", required=True, type=click.Path(file_okay=False))
 @click.option("--run", "run_name", default=None, help="controller to render (when SPEC has several)")
 def codegen(spec: str, numeric: str, out: str, run_name: str | None) -> None:
     """Write the C files of a controller, the runtime they need and a main_<name>.c driver."""
-    from .codegen.render import write_controller
-
-    s = load_spec(spec)
+    s = sf.load_spec(spec)
     plans = [s.plan(run_name)] if run_name or len(s.plans) == 1 else list(s.plans.values())
     for plan in plans:
         dest = Path(out) if len(plans) == 1 else Path(out) / plan.name
-        files = write_controller(plan, numeric, dest)
+        files = sf.write_c(plan, numeric, dest)
         _log(f"{plan.name}: {len(files)} files in {dest}")
 
 
 @main.command()
 @click.argument("spec", type=click.Path(exists=True, dir_okay=False))
 @click.option("--fmi", "fmi_version", default="2", type=click.Choice(["2", "3"]), show_default=True)
-@click.option("--numeric", default="float64", type=click.Choice(list(ALL_NUMERICS)),
-              help="float64 or float32 (fixed-point FMUs are refused)")
+@click.option("--numeric", default="float64", type=click.Choice(list(sf.NUMERICS)),
+              help=f"{' or '.join(sf.FMU_NUMERICS)} (fixed-point FMUs are refused)")
 @click.option("--out", "out", required=True, type=click.Path(dir_okay=False))
 @click.option("--run", "run_name", default=None, help="controller to export (when SPEC has several)")
 def fmu(spec: str, fmi_version: str, numeric: str, out: str, run_name: str | None) -> None:
     """Export a controller as an FMI co-simulation FMU (sources included)."""
-    from .build.fmu import build_controller_fmu
-
-    plan = load_spec(spec).plan(run_name)
-    path = build_controller_fmu(plan, Path(out), numeric=numeric, fmi_version=int(fmi_version))
+    plan = sf.load_spec(spec).plan(run_name)
+    path = sf.build_fmu(plan, out, fmi=int(fmi_version), numeric=numeric)
     _log(f"{plan.name}: {path}")
 
 
@@ -91,13 +84,13 @@ def fmu(spec: str, fmi_version: str, numeric: str, out: str, run_name: str | Non
 @click.option("--run", "run_name", default=None)
 def plan(spec: str, run_name: str | None) -> None:
     """Print the plan (the lowered controller) as JSON."""
-    click.echo(load_spec(spec).plan(run_name).json)
+    click.echo(sf.load_spec(spec).plan(run_name).json)
 
 
 @main.command()
 @click.argument("spec", type=click.Path(exists=True, dir_okay=False))
-@click.option("--mcu", default="lpc1768", type=click.Choice(["lpc1768"]), show_default=True)
-@click.option("--numeric", default="q16.16", type=click.Choice(["q16.16", "float32"]),
+@click.option("--mcu", default="lpc1768", type=click.Choice(list(sf.MCUS)), show_default=True)
+@click.option("--numeric", default="q16.16", type=click.Choice(list(sf.TARGET_NUMERICS)),
               show_default=True)
 @click.option("--run", "run_name", default=None, help="controller / experiment run to build")
 @click.option("--out", "out", default=None, type=click.Path(file_okay=False),
@@ -109,19 +102,11 @@ def plan(spec: str, run_name: str | None) -> None:
 def target(spec: str, mcu: str, numeric: str, run_name: str | None, out: str | None,
            steps: int | None, profile_steps: int | None, as_json: bool) -> None:
     """Cross-compile a controller for an MCU, run it on the emulated core and report its cost."""
-    import tempfile
-
-    from .build.target import target_report
-
-    s = load_spec(spec)
+    s = sf.load_spec(spec)
     plan = s.plan(run_name)
-    run_obj = None
-    if s.experiment is not None:
-        run_obj = next((r for r in s.experiment.runs
-                        if plan.name == s.plans[r.name].name), None)
     with tempfile.TemporaryDirectory(prefix="smfc_target_") as td:
-        rep = target_report(plan, numeric, Path(out) if out else Path(td), run=run_obj, mcu=mcu,
-                            steps=steps, profile_steps=profile_steps)
+        rep = sf.target_report(plan, numeric, Path(out) if out else Path(td), run=s.run_of(plan),
+                               mcu=mcu, steps=steps, profile_steps=profile_steps)
     if as_json:
         click.echo(json.dumps(rep, indent=2, sort_keys=True))
         return
@@ -144,9 +129,7 @@ def plant() -> None:
               help="write the FMU into this directory (default: the build cache)")
 def plant_build(name: str, fmi_version: str, out: str | None) -> None:
     """Build the plant FMU NAME (fmus/NAME) from its C source."""
-    from .build.fmu import build_plant_fmu
-
-    path = build_plant_fmu(name, Path(out) if out else None, fmi_version=int(fmi_version))
+    path = sf.build_plant_fmu(name, Path(out) if out else None, fmi_version=int(fmi_version))
     click.echo(str(path))
 
 

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .describe.controller import Controller
-from .describe.experiment import Experiment
+from .describe.experiment import Experiment, Run
 from .errors import DescriptionError
 from .plan import Plan
 
@@ -32,6 +32,13 @@ class Spec:
             if run in (key, plan.name):
                 return plan
         raise DescriptionError("--run", run, f"unknown; choose one of {sorted(self.plans)}")
+
+    def run_of(self, plan: Plan) -> Run | None:
+        """The experiment run whose controller lowers to ``plan`` (None without one)."""
+        if self.experiment is None:
+            return None
+        return next((r for r in self.experiment.runs if plan.name == self.plans[r.name].name),
+                    None)
 
 
 def load_spec(path: str | Path) -> Spec:

@@ -17,8 +17,10 @@ from pathlib import Path
 import pytest
 from conftest import ROOT, load_example, require_tool
 
-from smfc_fmi.build import target as tgt
+from smfc_fmi import target as tgt
+from smfc_fmi.build import arm
 from smfc_fmi.codegen.numeric import formats
+from smfc_fmi.sim.target import target_report
 
 EX = load_example()
 KINDS = ("fuzzy_gain", "conventional", "adaptive_gain")
@@ -44,7 +46,7 @@ def reports(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, str], d
     for numeric in tgt.TARGET_NUMERICS:
         for kind in KINDS:
             d = tmp_path_factory.mktemp(f"target_{numeric}_{kind}")
-            out[(numeric, kind)] = tgt.target_report(PLANS[kind], numeric, d,
+            out[(numeric, kind)] = target_report(PLANS[kind], numeric, d,
                                                      run=EX.EXPERIMENT.run(kind),
                                                      profile_steps=PROFILE_STEPS)
     return out
@@ -85,8 +87,6 @@ def test_fixed_point_is_cheaper_than_soft_float(reports) -> None:
 def test_target_uses_no_soft_double_nor_libm(reports) -> None:
     for (numeric, kind), rep in reports.items():
         d = Path(rep["out_dir"])
-        from smfc_fmi.build import arm
-
         objs = sorted((d / "obj_arm").glob("*.o"))
         ctrl = [o for o in objs if not o.name.startswith(("bench_", "main_"))]
         und = arm.undefined_symbols(ctrl)
@@ -119,7 +119,7 @@ def it2_report(tmp_path_factory: pytest.TempPathFactory) -> dict:
     _need_unicorn()
     it2 = load_example(ROOT / "examples" / "it2_pendulum.py")
     run = it2.EXPERIMENT.runs[0]
-    return tgt.target_report(run.controller.lower(), "q16.16",
+    return target_report(run.controller.lower(), "q16.16",
                              tmp_path_factory.mktemp("target_it2_q"), run=run,
                              profile_steps=PROFILE_STEPS)
 
@@ -134,8 +134,6 @@ def test_it2_controller_in_fixed_point_meets_the_budget(it2_report) -> None:
     assert rep["flash_bytes"] <= FLASH_MAX and rep["ram_bytes"] + rep["stack_bytes"] <= RAM_MAX
     assert rep["libm_calls"] == []
     d = Path(rep["out_dir"])
-    from smfc_fmi.build import arm
-
     ctrl = [o for o in sorted((d / "obj_arm").glob("*.o"))
             if not o.name.startswith(("bench_", "main_"))]
     assert not any(s.startswith(("__aeabi_d", "__aeabi_f")) for s in arm.undefined_symbols(ctrl))

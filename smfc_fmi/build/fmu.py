@@ -28,7 +28,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from .. import __version__ as _version
+from .._version import __version__ as _version
 from ..codegen.jinja import environment
 from ..codegen.render import render_controller, runtime_files
 from ..errors import BuildError, DescriptionError

@@ -5,15 +5,17 @@ from __future__ import annotations
 
 import json
 import shutil
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
+from ..build.fmu import build_controller_fmu, plant_fmu
 from ..codegen.render import ALL_NUMERICS, render_controller
 from ..describe.experiment import Experiment, Run
 from ..errors import DescriptionError
 from ..plan import Plan
+from .fmu_component import FmuComponent
 from .loop import Trajectory, closed_loop
 from .metrics import summarize
 from .plots import plot_comparison, plot_run
@@ -36,9 +38,6 @@ def _progress(log: Log, label: str) -> Callable[[float], None]:
 
 def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print) -> Trajectory:
     """Controller FMU + plant FMU in the closed-loop master (fmpy FMU classes)."""
-    from ..build.fmu import build_controller_fmu, plant_fmu
-    from .fmu_component import FmuComponent
-
     ctrl_path = build_controller_fmu(plan, fmu_dir / f"{plan.name}.fmu")
     plant_path = fmu_dir / f"{run.plant.name}.fmu"
     shutil.copyfile(plant_fmu(run.plant.name), plant_path)
@@ -53,9 +52,6 @@ def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print) -> Traject
 
 def sil(run: Run, plan: Plan, numeric: str, log: Log = print) -> tuple[Trajectory, dict]:
     """The cffi-built controller against the plant FMU, the reference in lockstep."""
-    from ..build.fmu import plant_fmu
-    from .fmu_component import FmuComponent
-
     ctrl = sil_controller(plan, numeric)
     plant = FmuComponent(plant_fmu(run.plant.name), "plant", start_values=run.plant.parameters)
     try:
@@ -82,14 +78,15 @@ def unsupported(plan: Plan, numeric: str) -> str | None:
     return None
 
 
-def run_experiment(exp: Experiment, out: Path, numerics: tuple[str, ...] = ALL_NUMERICS,
-                   only: list[str] | None = None, log: Log = print) -> dict:
+def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = ALL_NUMERICS,
+                   only: Sequence[str] | None = None, log: Log = print) -> dict:
     """Run ``exp`` (or the runs named in ``only``); write everything under ``out``.
 
     Each run is co-simulated as FMUs (the metrics of ``summary["runs"]``) and run as SIL in each
     of ``numerics`` the controller supports (``summary["sil"][run][numeric]``, with its own
     metrics); a numeric the controller cannot be rendered in is reported as skipped.
     """
+    out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     fmu_dir = out / "fmus"
     fmu_dir.mkdir(exist_ok=True)

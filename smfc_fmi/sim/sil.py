@@ -13,6 +13,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
+from ..build.cffi_build import build_controller
 from ..plan import Plan
 from ..reference import ReferenceController
 
@@ -120,8 +121,6 @@ class SteppedController:
 
 def sil_controller(plan: Plan, numeric: str = "float64") -> SteppedController:
     """The cffi build of ``plan`` in ``numeric`` with the float64 reference in lockstep."""
-    from ..build.cffi_build import build_controller
-
     return SteppedController(plan, build_controller(plan, numeric), ReferenceController(plan))
 
 

@@ -1,0 +1,36 @@
+"""``smfc target``: the generated controller on an emulated LPC1768 (Cortex-M3), its cost and
+a bit-exactness check against the host build, composed from :mod:`smfc_fmi.sim.record` (the
+closed-loop sequence) and :mod:`smfc_fmi.target` (cross build, emulation, cycle model)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ..plan import Plan
+from ..target.build import build_target, check_numeric
+from ..target.emulate import emulate
+from ..target.report import cost_report
+from .record import record
+
+
+def target_report(plan: Plan, numeric: str, out_dir: str | Path, run: Any = None,
+                  mcu: str = "lpc1768", steps: int | None = None,
+                  profile_steps: int | None = None, cc: str | None = None) -> dict[str, Any]:
+    """Build, record, emulate and measure: the numbers ``smfc target`` prints.
+
+    The bit-exactness check covers every recorded step; instructions and cycles are counted
+    on the first ``profile_steps`` steps (all when None; the profiler costs ~1 us per basic
+    block in Python, so a 10000-step run takes seconds)."""
+    check_numeric(numeric)
+    tb = build_target(plan, numeric, out_dir, mcu, cc)
+    rec = record(plan, numeric, run, steps)
+    em = emulate(tb, rec.inputs, profile=profile_steps is None)
+    if profile_steps is not None:
+        prof = emulate(tb, rec.inputs[:profile_steps], profile=True)
+        em.instructions, em.cycles, em.taken_branches = (prof.instructions, prof.cycles,
+                                                         prof.taken_branches)
+    return cost_report(tb, em, rec.outputs, rec.flags, rec.source, mcu)
+
+
+__all__ = ["target_report"]

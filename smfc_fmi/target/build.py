@@ -1,0 +1,167 @@
+"""Cross builds of a controller for the LPC1768 (Cortex-M3): cross compile, link, sizes.
+
+:func:`build_target` writes the controller's C (numeric ``q16.16`` or ``float32``), the
+emulator harness ``bench_NAME.c``, the start-up ``smfc_lpc1768.c``, the linker script
+``lpc1768.ld`` and the integration skeleton ``main_lpc1768.c`` (templates in
+``templates/lpc1768/``), and cross-compiles everything with :mod:`smfc_fmi.build.arm` (the
+skeleton as its own image, to prove it builds). The result carries the flash image, the
+symbols, the image sizes and the cost of every instruction (:mod:`.cortex_m3`).
+
+Q formats come from the numeric report (:func:`smfc_fmi.codegen.numeric.formats`, the
+``numeric.json`` of the rendered controller) and nothing else of the fixed-point renderer.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..build import arm
+from ..build.cffi_build import controller_sources
+from ..codegen.jinja import environment
+from ..codegen.numeric import formats
+from ..codegen.render import write_controller
+from ..errors import DescriptionError
+from ..paths import runtime_dir
+from ..plan import Plan
+from .cortex_m3 import insn_cost
+
+#: numerics a target build supports, and the fixed-point ones among them
+TARGET_NUMERICS = ("q16.16", "float32")
+FIXED_TARGET_NUMERICS = ("q16.16",)
+MCUS = {"lpc1768": {"clock_hz": 100e6, "flash": arm.FLASH_SIZE, "ram": arm.SRAM_SIZE + arm.AHB_SIZE}}
+_Q_MAX = 2**31 - 1
+
+
+def is_fixed(numeric: str) -> bool:
+    """True for the fixed-point target numerics (raw int32 values), False for float32."""
+    return numeric in FIXED_TARGET_NUMERICS
+
+
+def _q(v: float, frac: int) -> int:
+    """round(v 2^frac), ties up, saturated to +-(2^31 - 1): smfc_q_from_double."""
+    y = min(max(v * 2.0**frac, -_Q_MAX), _Q_MAX)
+    return 0 if math.isnan(y) else math.floor(y + 0.5)
+
+
+@dataclass
+class TargetBuild:
+    plan: Plan
+    numeric: str
+    out_dir: Path
+    elf: Path
+    image: bytes
+    syms: dict[str, int]
+    insns: dict[int, tuple[int, int, bool]]  # address -> (size, cycles, may branch)
+    size: arm.ImageSize
+    skeleton_elf: Path
+    skeleton_size: arm.ImageSize
+    undefined: set[str] = field(default_factory=set)
+
+
+def _skeleton_context(plan: Plan, numeric: str, encoders: Sequence[str] | None,
+                      pwm: Sequence[str] | None) -> dict[str, Any]:
+    ins = plan["inputs"]
+    outs = plan["outputs"]
+    if encoders is None:
+        encoders = [q["name"] for q in ins if q.get("unit") == "rad"
+                    and not q["name"].endswith("_d")][:2] or [ins[0]["name"]]
+    if pwm is None:
+        pwm = [o["name"] for o in outs if o.get("unit")][:2] or [outs[0]["name"]]
+    names_in = [q["name"] for q in ins]
+    names_out = [o["name"] for o in outs]
+    for e in encoders:
+        if e not in names_in:
+            raise DescriptionError("encoders", e, f"not an input of {plan.name}")
+    for o in pwm:
+        if o not in names_out:
+            raise DescriptionError("pwm", o, f"not an output of {plan.name}")
+    if not 1 <= len(encoders) <= 2 or not 1 <= len(pwm) <= 2:
+        raise DescriptionError("encoders/pwm", (encoders, pwm), "one or two of each")
+    rates = {f"d{e}": e for e in encoders if f"d{e}" in names_in}
+    fixed = is_fixed(numeric)
+    fr = {}
+    if fixed:
+        rep = formats(plan)
+        fr = {**{f"in:{k}": v["frac"] for k, v in rep["inputs"].items()},
+              **{f"out:{k}": v["frac"] for k, v in rep["outputs"].items()}}
+    T = float(plan.sample_time)
+    reload = int(round(MCUS["lpc1768"]["clock_hz"] * T)) - 1
+    if not 0 < reload < 1 << 24:
+        raise DescriptionError("sample_time", T, "SysTick (24 bits at 100 MHz) needs "
+                               "10 ns < T <= 167 ms")
+    enc_scale = {}
+    rate_scale = {}
+    for e in encoders:
+        f = fr.get(f"in:{e}")
+        if fixed:
+            enc_scale[e] = round(2 * math.pi / 4096 * 2.0 ** (f + 20))
+            r = f"d{e}"
+            if r in names_in:
+                rate_scale[r] = round(2.0 ** (fr[f"in:{r}"] - f + 16) / T)
+    return {"name": plan.name, "digest": plan.digest, "numeric": numeric, "fixed": fixed,
+            "T_repr": repr(T), "encoders": [{"name": e, "index": names_in.index(e),
+                                             "frac": fr.get(f"in:{e}")} for e in encoders],
+            "rates": [{"name": r, "index": names_in.index(r), "of": e,
+                       "frac": fr.get(f"in:{r}")} for r, e in rates.items()],
+            "pwm": [{"name": o, "index": names_out.index(o), "frac": fr.get(f"out:{o}")}
+                    for o in pwm],
+            "inputs": [{"name": q["name"], "value": repr(float(q["value"])),
+                        "raw": _q(float(q["value"]), fr[f"in:{q['name']}"]) if fixed else None}
+                       for q in ins],
+            "n_in": len(ins), "n_out": len(outs), "enc_scale": enc_scale,
+            "rate_scale": rate_scale, "inv_T": repr(1.0 / T),
+            "systick_reload": reload,
+            "enc_counts": 4096, "pwm_hz": 10000, "pclk_hz": 25000000,
+            "pwm_period": 25000000 // 10000}
+
+
+def render_skeleton(plan: Plan, numeric: str, encoders: Sequence[str] | None = None,
+                    pwm: Sequence[str] | None = None) -> str:
+    """Text of ``main_lpc1768.c``: the 15 ms loop around ``NAME_step`` (see its header)."""
+    return environment().get_template("lpc1768/main_lpc1768.c.j2").render(
+        _skeleton_context(plan, numeric, encoders, pwm))
+
+
+def check_numeric(numeric: str) -> str:
+    if numeric not in TARGET_NUMERICS:
+        raise DescriptionError("numeric", numeric, f"target builds take {TARGET_NUMERICS}")
+    return numeric
+
+
+def build_target(plan: Plan, numeric: str, out_dir: str | Path, mcu: str = "lpc1768",
+                 cc: str | None = None) -> TargetBuild:
+    """Write and cross-compile the controller, the harness and the integration skeleton."""
+    check_numeric(numeric)
+    if mcu not in MCUS:
+        raise DescriptionError("mcu", mcu, f"must be one of {tuple(MCUS)}")
+    compiler = cc or arm.find_arm_cc()
+    out = Path(out_dir)
+    write_controller(plan, numeric, out)
+    env = environment()
+    ctx = {"name": plan.name}
+    (out / f"bench_{plan.name}.c").write_text(
+        env.get_template("lpc1768/bench_lpc1768.c.j2").render(ctx))
+    (out / "lpc1768.ld").write_text(env.get_template("lpc1768/lpc1768.ld.j2").render(ctx))
+    (out / "main_lpc1768.c").write_text(render_skeleton(plan, numeric))
+    for f in ("smfc_lpc1768.c", "smfc_lpc1768.h"):
+        (out / f).write_text((runtime_dir() / f).read_text())
+    ctrl = controller_sources(plan, numeric, out, host=False)
+    objs = arm.compile_arm([*ctrl, out / "smfc_lpc1768.c"], out / "obj_arm", [out], compiler)
+    undefined = arm.undefined_symbols(objs, compiler)
+    bench_o = arm.compile_arm([out / f"bench_{plan.name}.c"], out / "obj_arm", [out], compiler)
+    elf = arm.link_arm([*objs, *bench_o], out / "lpc1768.ld", out / f"bench_{plan.name}.elf",
+                       compiler)
+    skel_o = arm.compile_arm([out / "main_lpc1768.c"], out / "obj_arm", [out], compiler)
+    skel = arm.link_arm([*objs, *skel_o], out / "lpc1768.ld", out / "main_lpc1768.elf", compiler)
+    insns = {a: (n, *insn_cost(m, o)) for a, n, m, o in arm.disassembly(elf, compiler)}
+    return TargetBuild(plan, numeric, out, elf, arm.binary(elf, compiler), arm.symbols(elf, compiler),
+                       insns, arm.image_size(elf, compiler), skel, arm.image_size(skel, compiler),
+                       undefined)
+
+
+__all__ = ["FIXED_TARGET_NUMERICS", "MCUS", "TARGET_NUMERICS", "TargetBuild", "build_target",
+           "check_numeric", "is_fixed", "render_skeleton"]

@@ -1,0 +1,142 @@
+"""The target image on the emulated LPC1768: one unicorn run over a whole input sequence.
+
+:func:`emulate` loads the image into the unicorn emulator (Cortex-M3 CPU model, the LPC1768
+memory map: flash at 0, 32 KB SRAM at 0x10000000, AHB SRAM at 0x2007C000, plus a test window
+at 0x60000000 for the sequence), runs the whole sequence in one emulator run and counts,
+between ``smfc_bench_begin`` and ``smfc_bench_end``, the instructions and the cycles of every
+step with the cycle model of :mod:`.cortex_m3`. The stack high-water mark comes from a painted
+stack.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from ..build import arm
+from ..errors import BuildError, SimulationError
+from .build import TargetBuild, is_fixed
+from .cortex_m3 import BRANCH_P
+
+IO_BASE = 0x60000000
+IO_MAGIC = 0x534D4643
+STACK_PAINT = 0xA5
+
+
+@dataclass
+class Emulation:
+    outputs: list[tuple[int | float, ...]]
+    flags: list[int]
+    instructions: list[int]
+    cycles: list[int]
+    taken_branches: list[int]
+    stack_bytes: int
+
+
+def _pack(numeric: str, values: Sequence[int | float]) -> bytes:
+    return struct.pack(f"<{len(values)}{'i' if is_fixed(numeric) else 'f'}", *values)
+
+
+def emulate(tb: TargetBuild, inputs: Sequence[Sequence[int | float]], profile: bool = True) -> Emulation:
+    """Run the harness image on ``inputs`` (raw values) in one unicorn run."""
+    try:
+        import unicorn
+        from unicorn import arm_const as A
+    except ImportError as exc:  # pragma: no cover - the test extra installs it
+        raise BuildError("the unicorn emulator is needed: pip install unicorn") from exc
+    n_in, n_out = len(tb.plan["inputs"]), len(tb.plan["outputs"])
+    steps = len(inputs)
+    uc = unicorn.Uc(unicorn.UC_ARCH_ARM, unicorn.UC_MODE_THUMB | unicorn.UC_MODE_MCLASS)
+    uc.ctl_set_cpu_model(A.UC_CPU_ARM_CORTEX_M3)
+    uc.mem_map(arm.FLASH_ORIGIN, arm.FLASH_SIZE, unicorn.UC_PROT_READ | unicorn.UC_PROT_EXEC)
+    uc.mem_map(arm.SRAM_ORIGIN, arm.SRAM_SIZE)
+    uc.mem_map(arm.AHB_ORIGIN, arm.AHB_SIZE)
+    in_addr = IO_BASE + 0x100
+    out_addr = in_addr + 4 * max(n_in, 1) * steps
+    flag_addr = out_addr + 4 * n_out * steps
+    io_size = (flag_addr + 4 * steps - IO_BASE + 0xFFF) & ~0xFFF
+    uc.mem_map(IO_BASE, io_size)
+    if len(tb.image) > arm.FLASH_SIZE:
+        raise BuildError(f"image of {len(tb.image)} bytes exceeds the flash")
+    uc.mem_write(0, tb.image)
+    uc.mem_write(arm.SRAM_ORIGIN, bytes([STACK_PAINT]) * arm.SRAM_SIZE)
+    uc.mem_write(IO_BASE, struct.pack("<6I", IO_MAGIC, steps, in_addr, out_addr, flag_addr, 0))
+    uc.mem_write(in_addr, b"".join(_pack(tb.numeric, row) for row in inputs))
+    sp, pc = struct.unpack("<2I", tb.image[:8])
+    uc.reg_write(A.UC_ARM_REG_SP, sp)
+    begin, end, done = (tb.syms["smfc_bench_begin"], tb.syms["smfc_bench_end"],
+                        tb.syms["smfc_bench_done"])
+    instr: list[int] = []
+    cycles: list[int] = []
+    taken: list[int] = []
+    if profile:
+        blocks: dict[int, tuple[int, int, int, bool]] = {}
+        insns = tb.insns
+        # counters: on, instructions, cycles, taken branches, end of the previous block if it
+        # may branch (else -1)
+        st: list[int] = [False, 0, 0, 0, -1]
+
+        def block_cost(addr: int, size: int) -> tuple[int, int, int, bool]:
+            n = c = 0
+            a = addr
+            br = False
+            while a < addr + size:
+                sz, cost, may = insns.get(a, (2, 1, False))
+                n += 1
+                c += cost
+                br = may
+                a += sz
+            return n, c, addr + size, br
+
+        def hook(uc_: object, address: int, size: int, _user: object) -> None:
+            if st[0]:
+                if st[4] >= 0 and address != st[4]:
+                    st[2] += BRANCH_P
+                    st[3] += 1
+                if address == end:
+                    st[0] = False
+                    instr.append(st[1])
+                    cycles.append(st[2])
+                    taken.append(st[3])
+                    return
+            elif address == begin:
+                st[0] = True
+                st[1] = st[2] = st[3] = 0
+            else:
+                return
+            b = blocks.get(address)
+            if b is None or b[2] != address + size:
+                b = blocks[address] = block_cost(address, size)
+            st[1] += b[0]
+            st[2] += b[1]
+            st[4] = b[2] if b[3] else -1
+
+        uc.hook_add(unicorn.UC_HOOK_BLOCK, hook)
+    try:
+        uc.emu_start(pc | 1, done, count=0)
+    except unicorn.UcError as exc:
+        raise SimulationError(f"emulation of {tb.elf.name} failed at pc=0x"
+                              f"{uc.reg_read(A.UC_ARM_REG_PC):08x}: {exc}") from exc
+    done_steps = struct.unpack("<I", uc.mem_read(IO_BASE + 20, 4))[0]
+    if done_steps != steps:
+        raise SimulationError(f"{tb.elf.name}: {done_steps} of {steps} steps ran")
+    fmt = "i" if is_fixed(tb.numeric) else "f"
+    raw = struct.unpack(f"<{n_out * steps}{fmt}", uc.mem_read(out_addr, 4 * n_out * steps))
+    outs = [tuple(raw[k * n_out:(k + 1) * n_out]) for k in range(steps)]
+    flags = list(struct.unpack(f"<{steps}I", uc.mem_read(flag_addr, 4 * steps)))
+    sram = bytes(uc.mem_read(arm.SRAM_ORIGIN, arm.SRAM_SIZE))
+    low = next((i for i, b in enumerate(sram) if b != STACK_PAINT), arm.SRAM_SIZE)
+    ram_used = tb.size.ram
+    stack = arm.SRAM_SIZE - max(low, ram_used)
+    return Emulation(outs, flags, instr, cycles, taken, stack)
+
+
+def bits(numeric: str, rows: Sequence[Sequence[int | float]]) -> list[tuple[int, ...]]:
+    """The bit patterns of raw values (int32 as is, float32 as its 32 bits)."""
+    if is_fixed(numeric):
+        return [tuple(int(v) for v in r) for r in rows]
+    return [struct.unpack(f"<{len(r)}I", struct.pack(f"<{len(r)}f", *r)) for r in rows]
+
+
+__all__ = ["IO_BASE", "IO_MAGIC", "STACK_PAINT", "Emulation", "bits", "emulate"]

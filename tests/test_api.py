@@ -1,0 +1,145 @@
+"""The public facade: ``import smfc_fmi as sf`` gives the user API, imports the heavy parts
+only when they are used, and its functions are the ones the CLI runs."""
+
+from __future__ import annotations
+
+import inspect
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from conftest import EXAMPLE, ROOT
+
+import smfc_fmi as sf
+from smfc_fmi import describe
+from smfc_fmi.describe import mf
+
+#: what the issue lists for the facade, beyond every name of smfc_fmi.describe
+REQUIRED = ("Controller", "FuzzySystem", "IT2FuzzySystem", "Variable", "Rule", "grid_rules",
+            "adaptive_gain", "Experiment", "Run", "Plan", "DescriptionError", "BuildError",
+            "SimulationError", "SmfcError", "write_c", "build_fmu", "sil", "run_experiment",
+            "type_reduce", "c_type_reducer")
+#: modules ``import smfc_fmi`` must not load
+HEAVY = ("cffi", "fmpy", "matplotlib", "unicorn", "scipy", "jinja2", "smfc_fmi.build",
+         "smfc_fmi.codegen", "smfc_fmi.sim", "smfc_fmi.target")
+
+
+def test_every_public_name_resolves() -> None:
+    for name in sf.__all__:
+        assert getattr(sf, name) is not None, name
+    assert set(REQUIRED) <= set(sf.__all__)
+    assert set(describe.__all__) <= set(sf.__all__)
+    assert set(sf.__all__) <= set(dir(sf))
+    with pytest.raises(AttributeError, match="no_such_name"):
+        sf.no_such_name  # noqa: B018
+
+
+def test_every_membership_function_class() -> None:
+    classes = {n for n, c in vars(mf).items() if inspect.isclass(c) and c.__module__ == mf.__name__
+               and issubclass(c, (mf.MembershipFunction, mf.IT2MembershipFunction))}
+    assert classes and classes <= set(sf.__all__)
+    assert sf.Triangle is mf.Triangle and sf.IT2GaussianMean is mf.IT2GaussianMean
+
+
+def test_facade_names_are_the_implementations() -> None:
+    from smfc_fmi.build.fmu import build_plant_fmu
+    from smfc_fmi.codegen.render import write_controller
+    from smfc_fmi.fuzzy import type_reduce
+    from smfc_fmi.sil_tr import c_type_reducer
+    from smfc_fmi.sim.run import run_experiment
+    from smfc_fmi.sim.sil import sil_controller
+
+    assert sf.write_c is write_controller and sf.sil is sil_controller
+    assert sf.run_experiment is run_experiment and sf.type_reduce is type_reduce
+    assert sf.c_type_reducer is c_type_reducer and sf.build_plant_fmu is build_plant_fmu
+    assert list(inspect.signature(sf.write_c).parameters)[:3] == ["plan", "numeric", "out_dir"]
+    assert list(inspect.signature(sf.build_fmu).parameters)[:4] == ["plan", "path", "fmi",
+                                                                   "numeric"]
+
+
+def test_import_is_light() -> None:
+    code = ("import sys, smfc_fmi as sf; sf.Controller; sf.Plan; sf.DescriptionError; "
+            f"print([m for m in {HEAVY!r} if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "[]"
+
+
+def _small() -> sf.Plan:
+    gain = sf.FuzzySystem("g", [sf.Variable("a", (0.0, 1.0), {
+        "Z": sf.Triangle(-1.0, 0.0, 1.0), "L": sf.RightShoulder(0.0, 1.0)})],
+        rules=[sf.Rule(("Z",), 0.2), sf.Rule(("L",), 1.0)])
+    c = sf.Controller("api_small", 1e-3)
+    x = c.input("x", range=(-2.0, 2.0))
+    s = c.signal("s", 2.0 * x)
+    c.output("u", c.signal("u", -gain(sf.abs_(sf.sat(s))) * sf.sign(s)))
+    return c.lower()
+
+
+def test_description_errors_are_the_facade_errors() -> None:
+    with pytest.raises(sf.DescriptionError) as exc:
+        sf.Triangle(1.0, 0.0, 2.0)
+    assert isinstance(exc.value, sf.SmfcError)
+
+
+def test_write_c_and_sil(tmp_path: Path) -> None:
+    plan = _small()
+    files = sf.write_c(plan, "float64", tmp_path)
+    assert (tmp_path / "api_small.c") in files
+    ctrl = sf.sil(plan, "float64")
+    for k in range(50):
+        ctrl.set({"x": 1.5 * (k / 50 - 0.5)})
+        ctrl.get(["u"])
+        ctrl.do_step(k * 1e-3, 1e-3)
+    rep = ctrl.lockstep.report()
+    assert rep["steps"] == 50 and rep["max_rel_diff"] == 0.0 and rep["flag_mismatches"] == 0
+
+
+def test_type_reducers_python_and_c() -> None:
+    args = ([0.1, 0.5, 0.9], [0.2, 0.7, 1.0], [0.1, 0.4, 0.2], [0.3, 0.8, 0.5])
+    want = sf.type_reduce("eiasc", *args)
+    assert sf.c_type_reducer("eiasc")(*args) == pytest.approx(want, abs=1e-15)
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_build_fmu(fmi: int, tmp_path: Path) -> None:
+    from fmpy import read_model_description
+
+    path = sf.build_fmu(_small(), str(tmp_path / "c.fmu"), fmi=fmi, numeric="float32")
+    md = read_model_description(str(path))
+    assert md.fmiVersion == f"{fmi}.0" and md.coSimulation.modelIdentifier == "api_small"
+
+
+def test_fixed_point_fmu_is_refused_before_compiling(tmp_path: Path) -> None:
+    """Fixed-point FMUs do not exist yet: refused up front, naming the field and the value."""
+    plan = _small()
+    for fmi in (2, 3):
+        with pytest.raises(sf.DescriptionError) as exc:
+            sf.build_fmu(plan, tmp_path / "q.fmu", fmi=fmi, numeric="q16.16")
+        assert exc.value.field == "numeric" and exc.value.value == "q16.16"
+        assert "numeric = 'q16.16'" in str(exc.value)
+    from smfc_fmi.build.fmu import controller_fmu
+
+    with pytest.raises(sf.DescriptionError, match="numeric"):
+        controller_fmu(plan, "q16.16")
+    assert not (tmp_path / "q.fmu").exists()
+
+
+def test_cli_refuses_a_fixed_point_fmu(tmp_path: Path) -> None:
+    proc = subprocess.run([sys.executable, "-m", "smfc_fmi", "fmu", str(EXAMPLE), "--run",
+                           "fuzzy_gain", "--numeric", "q16.16", "--out", str(tmp_path / "q.fmu")],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.startswith("error: numeric = 'q16.16'"), proc.stderr
+    assert "implicit declaration" not in proc.stderr and "command failed" not in proc.stderr
+    assert not (tmp_path / "q.fmu").exists()
+
+
+def test_cli_plan_is_the_facade_plan() -> None:
+    proc = subprocess.run([sys.executable, "-m", "smfc_fmi", "plan", str(EXAMPLE), "--run",
+                           "conventional"], cwd=ROOT, capture_output=True, text=True, check=True)
+    spec = sf.load_spec(EXAMPLE)
+    assert json.loads(proc.stdout) == json.loads(spec.plan("conventional").json)
+    assert spec.run_of(spec.plan("conventional")).name == "conventional"
