@@ -1,9 +1,18 @@
-"""Shared fixtures: the bundled pendulum example, loaded from examples/."""
+"""Shared fixtures (the bundled pendulum example, its experiment run once per session) and the
+test markers: ``unit`` (pure Python) and ``c`` (compiles C) are assigned here, ``slow`` is
+explicit. A test marked ``unit`` that reaches for a C compiler fails."""
 
 from __future__ import annotations
 
+import fcntl
 import importlib.util
+import json
+import os
+import re
+import shutil
+import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -34,11 +43,38 @@ def pendulum_plans(pendulum):
     return {r.name: r.controller.lower() for r in pendulum.EXPERIMENT.runs}
 
 
+@dataclass(frozen=True)
+class ExampleRun:
+    """The output of ``smfc run examples/pendulum_fuzzy_gain.py``."""
+
+    out: Path
+    stderr: str
+    summary: dict
+
+
+@pytest.fixture(scope="session")
+def example_run(tmp_path_factory: pytest.TempPathFactory) -> ExampleRun:
+    """``smfc run`` on the README's example, once per test session: with pytest-xdist the
+    workers share one run (the first one to get the lock runs it, the others read it)."""
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        base = base.parent  # the session's folder, shared by the workers
+    out = base / "example_run"
+    with open(base / "example_run.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not (out / "summary.json").is_file():
+            shutil.rmtree(out, ignore_errors=True)
+            proc = subprocess.run([sys.executable, "-m", "smfc_fmi", "run", str(EXAMPLE),
+                                   "--out", str(out)], cwd=ROOT, capture_output=True, text=True,
+                                  timeout=900)
+            assert proc.returncode == 0, proc.stderr[-4000:]
+            (out / "stderr.txt").write_text(proc.stderr)
+    return ExampleRun(out, (out / "stderr.txt").read_text(),
+                      json.loads((out / "summary.json").read_text()))
+
+
 def require_tool(name: str) -> str:
     """Path of an external tool; skips locally when missing, fails in CI (SMFC_REQUIRE_TOOLS=1)."""
-    import os
-    import shutil
-
     path = shutil.which(name)
     if path is None:
         msg = f"required tool {name!r} is not installed"
@@ -46,3 +82,85 @@ def require_tool(name: str) -> str:
             pytest.fail(msg)
         pytest.skip(msg)
     return path
+
+
+# -- markers -------------------------------------------------------------------------------------
+#: modules where every test compiles C (FMUs, cffi builds, closed loops, the wheel)
+C_MODULES = frozenset({"test_cffi_build", "test_closed_loop", "test_fmu", "test_fmu_fuzz",
+                       "test_it2_closed_loop", "test_wheel"})
+#: fixtures that build C: a test using one compiles C, whatever its module
+C_FIXTURES = frozenset({"example_run", "rt", "pw", "bank", "c_reducers", "reports",
+                        "it2_report"})
+#: programs a unit test must not start
+_COMPILER = re.compile(r"^(.*-)?(cc|gcc|g\+\+|c\+\+|clang|clang\+\+|ld|as|cmake|make)(-[\d.]+)?$")
+#: in the other modules the tests are pure Python except these (test function names)
+C_TESTS = {
+    "test_api": {"test_write_c_and_sil", "test_type_reducers_python_and_c", "test_build_fmu"},
+    "test_codegen": {"test_strict_compile", "test_directory_builds_on_its_own",
+                     "test_odd_names_do_not_clash"},
+    "test_fixed_point": {"test_strict_compile_fixed", "test_bell_controller_in_fixed_point",
+                         "test_no_fire_far_out_in_fixed_point",
+                         "test_controller_outputs_within_stated_lsb",
+                         "test_closed_loop_metrics_within_tolerance",
+                         "test_sanitized_replay_at_and_beyond_the_ranges"},
+    "test_fixed_point_it2": {"test_elliptic_controller_in_fixed_point",
+                             "test_bell_and_elliptic_cross_compile_for_cortex_m3",
+                             "test_it2_systems_in_controllers_lsb",
+                             "test_far_tails_and_beyond_the_ranges",
+                             "test_extra_outputs_and_first_order_tsk", "test_strict_compile_it2",
+                             "test_sanitized_replay_it2",
+                             "test_it2_example_closed_loop_close_to_float64"},
+    "test_it2_controllers": {"test_first_order_tsk_and_type1_firings",
+                             "test_normalised_firings_and_interval_ends"},
+    "test_target": {"test_cli_target_json", "test_skeleton_builds_without_rate_inputs"},
+    "test_type_reducers": {"test_c_return_codes_and_inputs_untouched", "test_c_sanitized_strict"},
+}
+
+
+def _kind(item: pytest.Item) -> str:
+    """``c`` or ``unit`` for a test without an explicit marker (see the tables above)."""
+    module = getattr(item, "module", None)
+    name = module.__name__.rpartition(".")[2] if module is not None else ""
+    func = getattr(item, "originalname", item.name)
+    if (name in C_MODULES or C_FIXTURES.intersection(getattr(item, "fixturenames", ()))
+            or func in C_TESTS.get(name, ())):
+        return "c"
+    return "unit"
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    for item in items:
+        if item.get_closest_marker("unit") is None and item.get_closest_marker("c") is None:
+            item.add_marker(_kind(item))
+
+
+@pytest.fixture(autouse=True)
+def _unit_tests_compile_nothing(request: pytest.FixtureRequest,
+                                monkeypatch: pytest.MonkeyPatch) -> None:
+    """A ``unit`` test must not reach a C compiler: every module of smfc_fmi that looks one up
+    (host or cross) gets a function that fails the test instead, and so does starting a
+    compiler, linker, cmake or make as a subprocess."""
+    if request.node.get_closest_marker("unit") is None:
+        return
+    import smfc_fmi.build.arm
+    import smfc_fmi.build.cc  # noqa: F401 - imported so that they are patched
+
+    message = f"{request.node.nodeid} is marked unit but compiles C: mark it c"
+
+    def refuse(*_args: object, **_kw: object) -> str:
+        raise AssertionError(message)
+
+    for name, mod in list(sys.modules.items()):
+        if name == "smfc_fmi" or name.startswith("smfc_fmi."):
+            for attr in ("find_cc", "find_arm_cc"):
+                if callable(getattr(mod, attr, None)):
+                    monkeypatch.setattr(mod, attr, refuse)
+
+    class Popen(subprocess.Popen):  # type: ignore[type-arg]
+        def __init__(self, args: object, *a: object, **kw: object) -> None:
+            argv = [args] if isinstance(args, (str, bytes, os.PathLike)) else list(args)  # type: ignore[call-overload]
+            if argv and _COMPILER.search(os.path.basename(os.fsdecode(argv[0]).split()[0])):
+                raise AssertionError(message)
+            super().__init__(args, *a, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(subprocess, "Popen", Popen)

@@ -1,38 +1,31 @@
 """The README's main job, `smfc run` on the pendulum example, against the book's Fig. 4.4-4.5.
 
-One run of the CLI (session fixture) produces summary.json, CSVs, FMUs and plots; every test
-reads its numbers from there.
+One run of the CLI (the session fixture ``example_run`` of conftest.py) produces summary.json,
+CSVs, FMUs and plots; every test reads its numbers from there.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
-from conftest import EXAMPLE, ROOT
 
 from smfc_fmi.sim.loop import Trajectory
 
 RUNS = ("fuzzy_gain", "conventional", "adaptive_gain")
+pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="session")
-def run_dir(tmp_path_factory):
-    out = tmp_path_factory.mktemp("pendulum_run")
-    proc = subprocess.run([sys.executable, "-m", "smfc_fmi", "run", str(EXAMPLE), "--out", str(out)],
-                          cwd=ROOT, capture_output=True, text=True, timeout=900)
-    assert proc.returncode == 0, proc.stderr[-4000:]
-    assert "100 %" in proc.stderr  # progress is shown
-    return out
+def run_dir(example_run):
+    assert "100 %" in example_run.stderr  # progress is shown
+    return example_run.out
 
 
 @pytest.fixture(scope="session")
-def summary(run_dir):
-    return json.loads((run_dir / "summary.json").read_text())
+def summary(example_run):
+    return example_run.summary
 
 
 def test_outputs_are_written(run_dir, summary):

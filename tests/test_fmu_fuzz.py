@@ -34,6 +34,10 @@ TIMEOUT = 60
 SANITIZER_MARKS = ("AddressSanitizer", "LeakSanitizer", "runtime error", "UndefinedBehavior")
 
 
+#: sanitized builds of four FMUs and hypothesis-driven call sequences
+pytestmark = pytest.mark.slow
+
+
 class Target:
     """A sanitized harness binary for one FMU and the variables a script can use."""
 

@@ -52,6 +52,7 @@ def reports(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, str], d
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("numeric", tgt.TARGET_NUMERICS)
 @pytest.mark.parametrize("kind", KINDS)
 def test_bit_exact_on_the_emulated_cortex_m3(reports, numeric: str, kind: str) -> None:
@@ -61,6 +62,7 @@ def test_bit_exact_on_the_emulated_cortex_m3(reports, numeric: str, kind: str) -
     assert rep["mismatched_steps"] == 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("numeric", tgt.TARGET_NUMERICS)
 @pytest.mark.parametrize("kind", KINDS)
 def test_cost_report(reports, numeric: str, kind: str) -> None:
@@ -78,12 +80,14 @@ def test_cost_report(reports, numeric: str, kind: str) -> None:
     assert (d / "main_lpc1768.elf").is_file() and rep["skeleton_flash_bytes"] > rep["flash_bytes"] / 2
 
 
+@pytest.mark.slow
 def test_fixed_point_is_cheaper_than_soft_float(reports) -> None:
     for kind in KINDS:
         q, f = reports[("q16.16", kind)], reports[("float32", kind)]
         assert q["cycles_per_step"] < f["cycles_per_step"], kind
 
 
+@pytest.mark.slow
 def test_target_uses_no_soft_double_nor_libm(reports) -> None:
     for (numeric, kind), rep in reports.items():
         d = Path(rep["out_dir"])
@@ -95,6 +99,7 @@ def test_target_uses_no_soft_double_nor_libm(reports) -> None:
             assert not any(s.startswith("__aeabi_f") for s in und), (numeric, und)
 
 
+@pytest.mark.slow
 def test_skeleton_registers_and_period(reports) -> None:
     rep = reports[("q16.16", "fuzzy_gain")]
     src = (Path(rep["out_dir"]) / "main_lpc1768.c").read_text()
@@ -124,6 +129,7 @@ def it2_report(tmp_path_factory: pytest.TempPathFactory) -> dict:
                              profile_steps=PROFILE_STEPS)
 
 
+@pytest.mark.slow
 def test_it2_controller_in_fixed_point_meets_the_budget(it2_report) -> None:
     """The IT2 example (5x5 uncertain-mean Gaussians, sorting-free reducer, adaptive gain) in
     Q16.16: bit-exact over the whole 10 s closed loop and within the issue's budget."""

@@ -329,7 +329,7 @@ def render_model_description(*, model_name: str, model_identifier: str, guid: st
                     "dependencies": None if v["dependencies"] is None
                     else [index[d] for d in v["dependencies"]]}
                    for v in variables if v["causality"] == "output"]
-        initial = [{"index": index[v["name"]]} for v in is_unknown]
+        initial: list[dict[str, Any]] = [{"index": index[v["name"]]} for v in is_unknown]
         return environment().get_template("fmu/modelDescription2.xml.j2").render(
             guid=guid, source_files=list(source_files), outputs=outputs,
             initial_unknowns=initial, **common)

@@ -26,7 +26,7 @@ Log = Callable[[str], None]
 
 def _progress(log: Log, label: str) -> Callable[[float], None]:
     marks = iter((0.25, 0.5, 0.75, 1.0))
-    nxt = [next(marks)]
+    nxt: list[float | None] = [next(marks)]
 
     def cb(frac: float) -> None:
         while nxt[0] is not None and frac >= nxt[0]:

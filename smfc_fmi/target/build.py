@@ -96,8 +96,8 @@ def _skeleton_context(plan: Plan, numeric: str, encoders: Sequence[str] | None,
     enc_scale = {}
     rate_scale = {}
     for e in encoders:
-        f = fr.get(f"in:{e}")
         if fixed:
+            f = fr[f"in:{e}"]
             enc_scale[e] = round(2 * math.pi / 4096 * 2.0 ** (f + 20))
             r = f"d{e}"
             if r in names_in:
