@@ -28,6 +28,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .._version import __version__ as _version
 from ..codegen.jinja import environment
 from ..codegen.render import render_controller, runtime_files
@@ -195,8 +197,6 @@ def _c_double(x: float | None, default: str = "0.0") -> str:
 
 def _f32(x: float | None) -> float | None:
     """The float32 nearest to x (as a Python float), None stays None."""
-    import numpy as np
-
     if x is None:
         return None
     with np.errstate(over="ignore"):
@@ -208,8 +208,6 @@ def _f32(x: float | None) -> float | None:
 
 def _xml_number(x: float, typ: str) -> str:
     """Shortest text that reads back as exactly x in the variable's type."""
-    import numpy as np
-
     return str(np.float32(x)) if typ == "Float32" else repr(float(x))
 
 
