@@ -85,35 +85,25 @@ def require_tool(name: str) -> str:
 
 
 # -- markers -------------------------------------------------------------------------------------
-#: modules where every test compiles C (FMUs, cffi builds, closed loops, the wheel)
-C_MODULES = frozenset({"test_cffi_build", "test_closed_loop", "test_fmu", "test_fmu_fuzz",
-                       "test_it2_closed_loop", "test_wheel"})
+#: modules where every test compiles C (FMUs, cffi builds, the fixed-point runtime, closed
+#: loops, the wheel); a few pure-Python tests among them are marked c too, which is harmless
+C_MODULES = frozenset({"test_cffi_build", "test_closed_loop", "test_fixed_point",
+                       "test_fixed_point_it2", "test_fmu", "test_fmu_fuzz", "test_it2_closed_loop",
+                       "test_wheel"})
 #: fixtures that build C: a test using one compiles C, whatever its module
 C_FIXTURES = frozenset({"example_run", "rt", "pw", "bank", "c_reducers", "reports",
                         "it2_report"})
 #: programs a unit test must not start
 _COMPILER = re.compile(r"^(.*-)?(cc|gcc|g\+\+|c\+\+|clang|clang\+\+|ld|as|cmake|make)(-[\d.]+)?$")
-#: in the other modules the tests are pure Python except these (test function names)
+#: in the other modules the tests are pure Python except those whose function name matches
 C_TESTS = {
-    "test_api": {"test_write_c_and_sil", "test_type_reducers_python_and_c", "test_build_fmu"},
-    "test_codegen": {"test_strict_compile", "test_directory_builds_on_its_own",
-                     "test_odd_names_do_not_clash"},
-    "test_fixed_point": {"test_strict_compile_fixed", "test_bell_controller_in_fixed_point",
-                         "test_no_fire_far_out_in_fixed_point",
-                         "test_controller_outputs_within_stated_lsb",
-                         "test_closed_loop_metrics_within_tolerance",
-                         "test_sanitized_replay_at_and_beyond_the_ranges"},
-    "test_fixed_point_it2": {"test_elliptic_controller_in_fixed_point",
-                             "test_bell_and_elliptic_cross_compile_for_cortex_m3",
-                             "test_it2_systems_in_controllers_lsb",
-                             "test_far_tails_and_beyond_the_ranges",
-                             "test_extra_outputs_and_first_order_tsk", "test_strict_compile_it2",
-                             "test_sanitized_replay_it2",
-                             "test_it2_example_closed_loop_close_to_float64"},
-    "test_it2_controllers": {"test_first_order_tsk_and_type1_firings",
-                             "test_normalised_firings_and_interval_ends"},
-    "test_target": {"test_cli_target_json", "test_skeleton_builds_without_rate_inputs"},
-    "test_type_reducers": {"test_c_return_codes_and_inputs_untouched", "test_c_sanitized_strict"},
+    "test_api": re.compile(r"^test_(write_c_and_sil|type_reducers_python_and_c|build_fmu)$"),
+    "test_codegen": re.compile(r"^test_(strict_compile|directory_builds_on_its_own|"
+                               r"odd_names_do_not_clash)$"),
+    "test_it2_controllers": re.compile(r"^test_(first_order_tsk_and_type1_firings|"
+                                       r"normalised_firings_and_interval_ends)$"),
+    "test_target": re.compile(r"^test_(cli_target_json|skeleton_builds_without_rate_inputs)$"),
+    "test_type_reducers": re.compile(r"^test_c_"),
 }
 
 
@@ -123,7 +113,7 @@ def _kind(item: pytest.Item) -> str:
     name = module.__name__.rpartition(".")[2] if module is not None else ""
     func = getattr(item, "originalname", item.name)
     if (name in C_MODULES or C_FIXTURES.intersection(getattr(item, "fixturenames", ()))
-            or func in C_TESTS.get(name, ())):
+            or (name in C_TESTS and C_TESTS[name].search(func))):
         return "c"
     return "unit"
 
