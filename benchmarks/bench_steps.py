@@ -73,7 +73,7 @@ def _native_rate(plan, numeric: str, ins: list[list[float]], tmp: Path) -> float
     files = write_controller(plan, numeric, d)
     rows = ", ".join("{" + ", ".join(repr(v) for v in x) + "}" for x in ins)
     (d / "bench_native.c").write_text(NATIVE.format(
-        name=plan.name, n=len(ins), n_in=len(ins[0]), n_out=len(plan["outputs"]), rows=rows))
+        name=plan.name, n=len(ins), n_in=len(ins[0]), n_out=len(plan.outputs), rows=rows))
     srcs = [str(p) for p in files if p.suffix == ".c" and not p.name.startswith("main_")]
     exe = d / "bench_native"
     run([find_cc(), *STRICT_FLAGS, "-Wno-conversion", *FP_FLAGS, "-O2", f"-I{d}", *srcs,

@@ -70,9 +70,9 @@ from .plan import FLAG_NO_FIRE, FLAG_NONFINITE, Plan
 if TYPE_CHECKING:
     from .api import build_fmu
     from .build.fmu import FMU_NUMERICS, build_plant_fmu, plant_fmu
-    from .codegen.render import ALL_NUMERICS as NUMERICS
+    from .backends import NUMERICS
     from .codegen.render import write_controller as write_c
-    from .sil_tr import c_type_reducer
+    from .sim.sil_tr import c_type_reducer
     from .sim.run import run_experiment
     from .sim.sil import Lockstep, SteppedController, reference_controller, sil_controller
     from .sim.sil import sil_controller as sil
@@ -86,9 +86,9 @@ _LAZY: dict[str, tuple[str, str]] = {
     "FMU_NUMERICS": ("build.fmu", "FMU_NUMERICS"),
     "build_plant_fmu": ("build.fmu", "build_plant_fmu"),
     "plant_fmu": ("build.fmu", "plant_fmu"),
-    "NUMERICS": ("codegen.render", "ALL_NUMERICS"),
+    "NUMERICS": ("backends", "NUMERICS"),
     "write_c": ("codegen.render", "write_controller"),
-    "c_type_reducer": ("sil_tr", "c_type_reducer"),
+    "c_type_reducer": ("sim.sil_tr", "c_type_reducer"),
     "run_experiment": ("sim.run", "run_experiment"),
     "Lockstep": ("sim.sil", "Lockstep"),
     "SteppedController": ("sim.sil", "SteppedController"),

@@ -100,7 +100,7 @@ def unzipped(fmus: dict[str, Path], controllers: dict[str, Path],
 
 
 def _ref_inputs(plan: Any, values: dict[str, float]) -> list[float]:
-    return [values[q["name"]] for q in plan["inputs"]]
+    return [values[q.name] for q in plan.inputs]
 
 
 class Raw:
@@ -515,7 +515,7 @@ def test_float32_controller_fmi3(fmus, pendulum_plans) -> None:
         worst = 0.0
         for k in range(200):
             got = c.get(["u", "s", "K"])
-            want = ref.step([CONST_IN[q["name"]] for q in plan["inputs"]])[0]
+            want = ref.step([CONST_IN[q.name] for q in plan.inputs])[0]
             worst = max(worst, max(abs(a - b) / (1 + abs(b)) for a, b in zip(got, want)))
             c.do_step(k * 1e-3, 1e-3)
         assert worst < 1e-5

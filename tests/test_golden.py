@@ -116,7 +116,7 @@ def _need_unicorn() -> None:
 
 @pytest.mark.parametrize("key", TARGET_KEYS)
 def test_target_report_is_not_worse(key: str) -> None:
-    from smfc_fmi.build.target import TARGET_NUMERICS
+    from smfc_fmi.target.build import TARGET_NUMERICS
 
     then = GOLDEN["target"][key]
     example, run_name, numeric, _run, _plan = _run_plan_or_fail(key)

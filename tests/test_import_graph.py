@@ -20,15 +20,8 @@ PACKAGE = "smfc_fmi"
 SOURCE = ROOT / PACKAGE
 #: third-party modules a function may import on first use (they are heavy or optional)
 LAZY_THIRD_PARTY = frozenset({"cffi", "fmpy", "matplotlib", "unicorn", "scipy"})
-#: edges (importer, imported) that exist today in the numeric renderers and the description;
-#: removed by the IR change (issue 8) -- empty this set then
-KNOWN_VIOLATIONS = frozenset({
-    ("smfc_fmi.codegen.numeric", "smfc_fmi.codegen.render_q"),
-    ("smfc_fmi.codegen.render", "smfc_fmi.codegen.render_q"),
-    ("smfc_fmi.codegen.render_q", "smfc_fmi.codegen.render"),
-    ("smfc_fmi.describe.controller", "smfc_fmi.plan"),
-    ("smfc_fmi.reference.fuzzy", "smfc_fmi.fuzzy.reducers"),
-})
+#: edges (importer, imported) allowed to break the rules (none: the IR change removed the last)
+KNOWN_VIOLATIONS: frozenset[tuple[str, str]] = frozenset()
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from conftest import ROOT, load_example, require_tool
 
 from smfc_fmi import target as tgt
 from smfc_fmi.build import arm
-from smfc_fmi.codegen.numeric import formats
+from smfc_fmi.backends.fixed import formats
 from smfc_fmi.sim.target import target_report
 
 EX = load_example()

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__ as _version
+from ..backends import FLOAT_NUMERICS, get
 from ..codegen.jinja import environment
 from ..codegen.render import render_controller, runtime_files
 from ..errors import BuildError, DescriptionError
@@ -112,7 +113,7 @@ BAD_INPUTS: tuple[tuple[str, str, str], ...] = (
 
 FMI_VERSIONS: tuple[int, ...] = (2, 3)
 #: the numerics a controller FMU is built in (fixed-point FMUs do not exist yet)
-FMU_NUMERICS: tuple[str, ...] = ("float64", "float32")
+FMU_NUMERICS: tuple[str, ...] = FLOAT_NUMERICS
 _HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
             3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 #: (c_runtime subfolder, file) of each version's layer: the adapter plus the shared core
@@ -153,7 +154,7 @@ def _check_version(fmi_version: int) -> int:
 def check_fmu_numeric(numeric: str) -> str:
     """``numeric`` if a controller FMU can be built in it, else a DescriptionError naming it
     (raised before anything is rendered or compiled)."""
-    if numeric not in FMU_NUMERICS:
+    if get(numeric).fixed:
         raise DescriptionError("numeric", numeric, f"controller FMUs are built in "
                                f"{' or '.join(FMU_NUMERICS)}; fixed-point FMUs are not "
                                "supported yet")
@@ -264,20 +265,18 @@ def controller_variables(plan: Plan, numeric: str = "float64",
     states (all read from the plan). FMI 3 FMUs of a float32 controller declare Float32
     variables; everything else is Float64 (FMI 2: Real)."""
     typ = "Float32" if _check_version(fmi_version) == 3 and numeric == "float32" else "Float64"
-    ins = plan["inputs"]
-    out = [_variable(q["name"], q["vr"], "input", "continuous", start=q["value"], lo=q["min"],
-                     hi=q["max"], unit=q.get("unit", ""), description=q.get("description", ""),
-                     typ=typ) for q in ins]
-    out += [_variable(q["name"], q["vr"], "output", "discrete", initial="calculated",
-                      unit=q.get("unit", ""), description=q.get("description", ""),
-                      dependencies=[i["name"] for i in ins], typ=typ) for q in plan["outputs"]]
-    out += [_variable(q["name"], q["vr"], "parameter",
-                      "tunable" if q.get("tunable", False) else "fixed", initial="exact",
-                      start=q["value"], lo=q["min"], hi=q["max"], unit=q.get("unit", ""),
-                      description=q.get("description", ""), typ=typ) for q in plan["parameters"]]
-    out += [_variable(q["name"], q["vr"], "local", "discrete", initial="exact", start=q["value"],
-                      lo=q["min"], hi=q["max"], unit=q.get("unit", ""),
-                      description=q.get("description", ""), typ=typ) for q in plan["states"]]
+    ins = plan.inputs
+    out = [_variable(q.name, q.vr, "input", "continuous", start=q.value, lo=q.min, hi=q.max,
+                     unit=q.unit, description=q.description, typ=typ) for q in ins]
+    out += [_variable(o.name, o.vr, "output", "discrete", initial="calculated", unit=o.unit,
+                      description=o.description, dependencies=[i.name for i in ins], typ=typ)
+            for o in plan.outputs]
+    out += [_variable(q.name, q.vr, "parameter", "tunable" if q.tunable else "fixed",
+                      initial="exact", start=q.value, lo=q.min, hi=q.max, unit=q.unit,
+                      description=q.description, typ=typ) for q in plan.parameters]
+    out += [_variable(q.name, q.vr, "local", "discrete", initial="exact", start=q.value,
+                      lo=q.min, hi=q.max, unit=q.unit, description=q.description, typ=typ)
+            for q in plan.states]
     return out
 
 
@@ -573,12 +572,12 @@ def build_controller_fmu(plan: Plan, out_path: Path, numeric: str = "float64",
     rendered = render_controller(plan, numeric)
     model_files = {n: t.encode() for n, t in rendered.items()
                    if n.endswith((".c", ".h")) and not n.startswith("main_")}
-    model_files.update({p.name: p.read_bytes() for p in runtime_files(plan)})
+    model_files.update({p.name: p.read_bytes() for p in runtime_files(plan, numeric)})
     model_files["model.c"] = environment().get_template("fmu/fmu_controller_model.c.j2").render(
         name=plan.name, digest=plan.digest, numeric=numeric, fmi_version=version,
-        T=repr(float(plan.sample_time)), inputs=plan["inputs"], outputs=plan["outputs"],
-        params=plan["parameters"], states=plan["states"]).encode()
-    description = plan["description"] or f"controller {plan.name}"
+        T=repr(float(plan.sample_time)), inputs=plan.inputs, outputs=plan.outputs,
+        params=plan.parameters, states=plan.states).encode()
+    description = plan.description or f"controller {plan.name}"
     return _package(model_identifier=plan.name, model_name=plan.name,
                     guid=controller_guid(plan, numeric, version), description=description,
                     variables=controller_variables(plan, numeric, version),
@@ -592,7 +591,7 @@ def controller_fmu(plan: Plan, numeric: str = "float64", fmi_version: int = 2) -
     check_fmu_numeric(numeric)
     version = _check_version(fmi_version)
     rendered = {n: t.encode() for n, t in render_controller(plan, numeric).items()}
-    rendered.update({p.name: p.read_bytes() for p in runtime_files(plan)})
+    rendered.update({p.name: p.read_bytes() for p in runtime_files(plan, numeric)})
     key = _digest({**_layer_sources(version), **_templates(), **rendered}, plan.digest, numeric,
                   f"fmi{version}", _version)
     suffix = "" if version == 2 else f"-fmi{version}"

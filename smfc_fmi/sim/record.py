@@ -9,7 +9,7 @@ from typing import Any
 
 from ..build.cffi_build import CController, build_controller
 from ..build.fmu import plant_fmu
-from ..codegen.numeric import formats
+from ..backends.fixed import formats
 from ..plan import Plan
 from .fmu_component import FmuComponent
 from .loop import closed_loop
@@ -47,9 +47,9 @@ class _Recorder:
 def output_scales(plan: Plan, fixed: bool) -> list[float]:
     """Raw output -> value factors (2^-frac in fixed point, 1 for floats)."""
     if not fixed:
-        return [1.0] * len(plan["outputs"])
+        return [1.0] * len(plan.outputs)
     rep = formats(plan)
-    return [2.0 ** -rep["outputs"][o["name"]]["frac"] for o in plan["outputs"]]
+    return [2.0 ** -rep["outputs"][o.name]["frac"] for o in plan.outputs]
 
 
 def record(plan: Plan, numeric: str, run: Any = None, steps: int | None = None) -> Recording:
@@ -72,7 +72,7 @@ def record(plan: Plan, numeric: str, run: Any = None, steps: int | None = None) 
                 del lst[steps:]
     else:
         n = 1000 if steps is None else steps
-        start = [float(q["value"]) for q in plan["inputs"]]
+        start = [q.value for q in plan.inputs]
         for _ in range(n):
             recorder.step(start)
         rec.source = f"{n} steps at the start inputs"

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..build.fmu import build_controller_fmu, plant_fmu
-from ..codegen.render import ALL_NUMERICS, render_controller
+from ..backends import NUMERICS, get
 from ..describe.experiment import Experiment, Run
 from ..errors import DescriptionError
 from ..plan import Plan
@@ -70,15 +70,16 @@ def max_abs_difference(a: Trajectory, b: Trajectory) -> float:
 
 
 def unsupported(plan: Plan, numeric: str) -> str | None:
-    """Why ``plan`` cannot be rendered in ``numeric`` (None when it can)."""
+    """Why ``plan`` cannot be built in ``numeric`` (None when it can): the backend's
+    ``supports`` (the IR printed in its arithmetic), not a render of every file."""
     try:
-        render_controller(plan, numeric)
+        get(numeric).supports(plan)
     except DescriptionError as exc:
         return str(exc)
     return None
 
 
-def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = ALL_NUMERICS,
+def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = NUMERICS,
                    only: Sequence[str] | None = None, log: Log = print) -> dict:
     """Run ``exp`` (or the runs named in ``only``); write everything under ``out``.
 

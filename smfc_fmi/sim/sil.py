@@ -83,7 +83,7 @@ class SteppedController:
         self.plan = plan
         self.impl = impl
         self.shadow = shadow
-        self.inputs = [float(q["value"]) for q in plan["inputs"]]
+        self.inputs = [q.value for q in plan.inputs]
         self._in_index = {n: i for i, n in enumerate(plan.names("inputs"))}
         self._out_index = {n: i for i, n in enumerate(plan.names("outputs"))}
         self._y: tuple[float, ...] | None = None

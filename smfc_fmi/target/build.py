@@ -7,8 +7,8 @@ emulator harness ``bench_NAME.c``, the start-up ``smfc_lpc1768.c``, the linker s
 skeleton as its own image, to prove it builds). The result carries the flash image, the
 symbols, the image sizes and the cost of every instruction (:mod:`.cortex_m3`).
 
-Q formats come from the numeric report (:func:`smfc_fmi.codegen.numeric.formats`, the
-``numeric.json`` of the rendered controller) and nothing else of the fixed-point renderer.
+Q formats come from the fixed-point backend's report (:func:`smfc_fmi.backends.fixed.formats`,
+the ``numeric.json`` of the rendered controller).
 """
 
 from __future__ import annotations
@@ -19,32 +19,25 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..backends import get
+from ..backends.fixed import formats, q_raw
 from ..build import arm
 from ..build.cffi_build import controller_sources
 from ..codegen.jinja import environment
-from ..codegen.numeric import formats
 from ..codegen.render import write_controller
 from ..errors import DescriptionError
 from ..paths import runtime_dir
 from ..plan import Plan
 from .cortex_m3 import insn_cost
 
-#: numerics a target build supports, and the fixed-point ones among them
+#: numerics a target build supports (float64 is not a target numeric: no FPU, no libm)
 TARGET_NUMERICS = ("q16.16", "float32")
-FIXED_TARGET_NUMERICS = ("q16.16",)
 MCUS = {"lpc1768": {"clock_hz": 100e6, "flash": arm.FLASH_SIZE, "ram": arm.SRAM_SIZE + arm.AHB_SIZE}}
-_Q_MAX = 2**31 - 1
 
 
 def is_fixed(numeric: str) -> bool:
-    """True for the fixed-point target numerics (raw int32 values), False for float32."""
-    return numeric in FIXED_TARGET_NUMERICS
-
-
-def _q(v: float, frac: int) -> int:
-    """round(v 2^frac), ties up, saturated to +-(2^31 - 1): smfc_q_from_double."""
-    y = min(max(v * 2.0**frac, -_Q_MAX), _Q_MAX)
-    return 0 if math.isnan(y) else math.floor(y + 0.5)
+    """True for a fixed-point numeric (raw int32 values), False for a float one."""
+    return get(numeric).fixed
 
 
 @dataclass
@@ -64,15 +57,15 @@ class TargetBuild:
 
 def _skeleton_context(plan: Plan, numeric: str, encoders: Sequence[str] | None,
                       pwm: Sequence[str] | None) -> dict[str, Any]:
-    ins = plan["inputs"]
-    outs = plan["outputs"]
+    ins = plan.inputs
+    outs = plan.outputs
     if encoders is None:
-        encoders = [q["name"] for q in ins if q.get("unit") == "rad"
-                    and not q["name"].endswith("_d")][:2] or [ins[0]["name"]]
+        encoders = [q.name for q in ins if q.unit == "rad"
+                    and not q.name.endswith("_d")][:2] or [ins[0].name]
     if pwm is None:
-        pwm = [o["name"] for o in outs if o.get("unit")][:2] or [outs[0]["name"]]
-    names_in = [q["name"] for q in ins]
-    names_out = [o["name"] for o in outs]
+        pwm = [o.name for o in outs if o.unit][:2] or [outs[0].name]
+    names_in = [q.name for q in ins]
+    names_out = [o.name for o in outs]
     for e in encoders:
         if e not in names_in:
             raise DescriptionError("encoders", e, f"not an input of {plan.name}")
@@ -109,8 +102,8 @@ def _skeleton_context(plan: Plan, numeric: str, encoders: Sequence[str] | None,
                        "frac": fr.get(f"in:{r}")} for r, e in rates.items()],
             "pwm": [{"name": o, "index": names_out.index(o), "frac": fr.get(f"out:{o}")}
                     for o in pwm],
-            "inputs": [{"name": q["name"], "value": repr(float(q["value"])),
-                        "raw": _q(float(q["value"]), fr[f"in:{q['name']}"]) if fixed else None}
+            "inputs": [{"name": q.name, "value": repr(q.value),
+                        "raw": q_raw(q.value, fr[f"in:{q.name}"]) if fixed else None}
                        for q in ins],
             "n_in": len(ins), "n_out": len(outs), "enc_scale": enc_scale,
             "rate_scale": rate_scale, "inv_T": repr(1.0 / T),
@@ -163,5 +156,5 @@ def build_target(plan: Plan, numeric: str, out_dir: str | Path, mcu: str = "lpc1
                        undefined)
 
 
-__all__ = ["FIXED_TARGET_NUMERICS", "MCUS", "TARGET_NUMERICS", "TargetBuild", "build_target",
+__all__ = ["MCUS", "TARGET_NUMERICS", "TargetBuild", "build_target",
            "check_numeric", "is_fixed", "render_skeleton"]

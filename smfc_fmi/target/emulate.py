@@ -45,7 +45,7 @@ def emulate(tb: TargetBuild, inputs: Sequence[Sequence[int | float]], profile: b
         from unicorn import arm_const as A
     except ImportError as exc:  # pragma: no cover - the test extra installs it
         raise BuildError("the unicorn emulator is needed: pip install unicorn") from exc
-    n_in, n_out = len(tb.plan["inputs"]), len(tb.plan["outputs"])
+    n_in, n_out = len(tb.plan.inputs), len(tb.plan.outputs)
     steps = len(inputs)
     uc = unicorn.Uc(unicorn.UC_ARCH_ARM, unicorn.UC_MODE_THUMB | unicorn.UC_MODE_MCLASS)
     uc.ctl_set_cpu_model(A.UC_CPU_ARM_CORTEX_M3)

@@ -11,7 +11,7 @@ Cases
 -----
 Every example ``examples/<EXAMPLES>`` (its ``EXPERIMENT``, loaded with ``smfc_fmi.spec_file.
 load_spec`` as ``smfc run`` does), every run of it, and every numeric of
-``smfc_fmi.codegen.render.ALL_NUMERICS`` (float64, float32, q16.16) that the run's plan supports,
+``smfc_fmi.backends.NUMERICS`` (float64, float32, q16.16) that the run's plan supports,
 decided as ``smfc run`` decides it: ``smfc_fmi.sim.run.unsupported(plan, numeric) is None``.
 Keys are ``"<example stem>/<run name>/<numeric>"``, e.g. ``"it2_pendulum/it2_adaptive/q16.16"``.
 
@@ -49,7 +49,7 @@ its libm: they were recorded with ``host_cc``; on another toolchain re-record fi
 
 ``target`` entries: ``smfc target`` per example run and target numeric (q16.16, float32)
 ---------------------------------------------------------------------------------------------
-``smfc_fmi.build.target.target_report(plan, numeric, out_dir, run=run, profile_steps=
+``smfc_fmi.sim.target.target_report(plan, numeric, out_dir, run=run, profile_steps=
 PROFILE_STEPS)`` (as ``benchmarks/bench_target.py`` and ``tests/test_target.py`` call it):
 bit-exactness host vs emulated Cortex-M3 over the whole recorded closed loop (``steps``),
 instructions and cycles counted on the first ``profiled_steps`` = ``PROFILE_STEPS`` steps.
@@ -133,7 +133,7 @@ def run_and_plan(example: str, run_name: str):
 
 def cases() -> tuple[dict[str, tuple[str, str, str]], dict[str, str]]:
     """Supported keys -> (example, run, numeric), and unsupported keys -> reason."""
-    from smfc_fmi.codegen.render import ALL_NUMERICS
+    from smfc_fmi.backends import NUMERICS as ALL_NUMERICS
     from smfc_fmi.sim.run import unsupported
 
     ok: dict[str, tuple[str, str, str]] = {}
@@ -151,7 +151,7 @@ def cases() -> tuple[dict[str, tuple[str, str, str]], dict[str, str]]:
 
 
 def target_cases() -> dict[str, tuple[str, str, str]]:
-    from smfc_fmi.build.target import TARGET_NUMERICS
+    from smfc_fmi.target.build import TARGET_NUMERICS
 
     ok, _ = cases()
     return {k: c for k, c in ok.items() if c[2] in TARGET_NUMERICS}
@@ -254,7 +254,7 @@ def target_entry(example: str, run_name: str, numeric: str,
     """The ``smfc target`` report of one key, reduced to TARGET_FIELDS (see the docstring)."""
     from smfc_fmi.build import arm
     from smfc_fmi.build.cffi_build import compiler_id
-    from smfc_fmi.build.target import target_report
+    from smfc_fmi.sim.target import target_report
 
     run, plan = run_and_plan(example, run_name)
     with tempfile.TemporaryDirectory(prefix="smfc_golden_target_") as td:
