@@ -69,13 +69,13 @@ from .plan import FLAG_NO_FIRE, FLAG_NONFINITE, Plan
 
 if TYPE_CHECKING:
     from .api import build_fmu
-    from .build.fmu import FMU_NUMERICS, build_plant_fmu, plant_fmu
     from .backends import NUMERICS
+    from .build.fmu import FMU_NUMERICS, build_plant_fmu, plant_fmu
     from .codegen.render import write_controller as write_c
-    from .sim.sil_tr import c_type_reducer
     from .sim.run import run_experiment
     from .sim.sil import Lockstep, SteppedController, reference_controller, sil_controller
     from .sim.sil import sil_controller as sil
+    from .sim.sil_tr import c_type_reducer
     from .sim.target import target_report
     from .spec_file import Spec, load_spec
     from .target.build import MCUS, TARGET_NUMERICS

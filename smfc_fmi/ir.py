@@ -12,8 +12,10 @@
   evaluated from the old states before any :class:`Commit` clips and stores them.
 
 Every value carries its interval from interval arithmetic on the declared ranges (the
-catalogue's rules; unbounded where a range is). Nothing is folded or specialised per numeric:
-a backend prints each operation in its own arithmetic (and may fold literal operands).
+catalogue's rules; unbounded where a range is). An operation computed earlier in the step on
+the same operands is not computed again (every operation is pure: the same value in every
+numeric). Nothing is folded or specialised per numeric: a backend prints each operation in its
+own arithmetic (and may fold literal operands).
 """
 
 from __future__ import annotations
@@ -76,12 +78,14 @@ class FuzzyOut:
 
 @dataclass(frozen=True)
 class FuzzyEval:
-    """One evaluation of ``system`` on ``args``; its crisp output is ``result``."""
+    """One evaluation of ``system`` on ``args``; its crisp output is ``result``.
+    ``arg_stmts[j]`` are the operations that compute argument j (each argument in turn)."""
 
     result: Val
     system: FuzzySystem
     args: tuple[Val, ...]
     extras: tuple[FuzzyOut, ...]
+    arg_stmts: tuple[tuple[Let | Alias, ...], ...] = ()
     comment: str = ""
 
     @property
@@ -129,9 +133,14 @@ class StepIR:
     commits: tuple[Commit, ...]
 
     def statements(self) -> Iterator[Stmt]:
-        """Every statement in execution order (signals, outputs, next states)."""
+        """Every statement in execution order (signals with the operations of a fuzzy
+        evaluation's arguments before it, outputs, next states)."""
         for s in self.signals:
-            yield from s.stmts
+            for st in s.stmts:
+                if isinstance(st, FuzzyEval):
+                    for lets in st.arg_stmts:
+                        yield from lets
+                yield st
         for o in self.outputs:
             yield from o.stmts
         yield from self.updates
@@ -161,9 +170,23 @@ def fuzzy_interval(fs: FuzzySystem, args: tuple[Val, ...]) -> Interval:
     return lo, hi
 
 
+def _weight(t: Tree) -> int:
+    """Number of operations in a tree."""
+    return 0 if t[0] == "num" or t[0] in REF_KINDS else 1 + sum(_weight(a) for a in t[1:])
+
+
+#: evaluation orders of an operation's operands (see :func:`lower`)
+ORDERS = ("source", "heavy_first")
+
+
 class _Lowering:
-    def __init__(self, plan: Plan) -> None:
+    def __init__(self, plan: Plan, order: str) -> None:
+        if order not in ORDERS:
+            raise ValueError(f"order = {order!r}: expected one of {ORDERS}")
         self.plan = plan
+        self.order = order
+        #: (operator, operands) -> the value that computed it (common subexpressions)
+        self.computed: dict[tuple[str, tuple[tuple[str, str], ...]], Val] = {}
         self.named: dict[tuple[str, str], Val] = {}
         for kind, qs in (("in", plan.inputs), ("param", plan.parameters), ("state", plan.states)):
             for q in qs:
@@ -182,7 +205,21 @@ class _Lowering:
         elif k in REF_KINDS:
             val = self.named[(k, t[1])]
         else:
-            args = tuple(self.flatten(a, owner, None, out, counter) for a in t[1:])
+            # operands in source order, or the heavier one first (Sethi-Ullman): every operation
+            # is pure, so the order changes no value, only what a compiler keeps live at once
+            order = list(range(1, len(t)))
+            if self.order == "heavy_first":
+                order.sort(key=lambda i: -_weight(t[i]))
+            done = {i: self.flatten(t[i], owner, None, out, counter) for i in order}
+            args = tuple(done[i] for i in range(1, len(t)))
+            key = (k, tuple((a.kind, a.name) for a in args))
+            same = self.computed.get(key)
+            if same is not None:  # computed earlier in the step: the same value, reused
+                if final is None:
+                    return same
+                res = Val(final.kind, final.name, same.interval)
+                out.append(Alias(res, same))
+                return res
             iv = catalog.OPS[k].interval(*(a.interval for a in args))
             if final is not None:
                 res = Val(final.kind, final.name, iv)
@@ -190,6 +227,7 @@ class _Lowering:
                 counter[0] += 1
                 res = Val("tmp", f"{owner}_{counter[0]}", iv)  # owner: t_<sig>, to_<out>, ...
             out.append(Let(res, k, args))
+            self.computed[key] = res
             return res
         if final is not None:
             res = Val(final.kind, final.name, val.interval)
@@ -205,9 +243,10 @@ class _Lowering:
 
     def fuzzy_signal(self, s: FuzzyStep) -> Signal:
         fs = self.systems[s.system]
-        stmts: list[Let | Alias] = []
         counter = [0]
-        args = tuple(self.flatten(a, f"t_{s.target}", None, stmts, counter) for a in s.args)
+        arg_stmts: list[list[Let | Alias]] = [[] for _ in s.args]
+        args = tuple(self.flatten(a, f"t_{s.target}", None, arg_stmts[j], counter)
+                     for j, a in enumerate(s.args))
         iv = fuzzy_interval(fs, args)
         res = Val("sig", s.target, iv)
         self.named[("sig", s.target)] = res
@@ -218,13 +257,16 @@ class _Lowering:
             ev = Val("sig", sig, iv if kind in ("y_l", "y_r") else (0.0, 1.0))
             self.named[("sig", sig)] = ev
             extras.append(FuzzyOut(kind, idx, ev, sig in self.used))
-        ev_stmt = FuzzyEval(res, fs, args, tuple(extras))
-        return Signal(s.target, (*stmts, ev_stmt), s.target in self.used, s.description)
+        ev_stmt = FuzzyEval(res, fs, args, tuple(extras), tuple(tuple(a) for a in arg_stmts))
+        return Signal(s.target, (ev_stmt,), s.target in self.used, s.description)
 
 
-def lower(plan: Plan) -> StepIR:
-    """The step IR of ``plan`` (see the module docstring)."""
-    lw = _Lowering(plan)
+def lower(plan: Plan, order: str = "source") -> StepIR:
+    """The step IR of ``plan`` (see the module docstring). ``order`` is the evaluation order of
+    the operands of an operation: ``source`` (left to right, as written) or ``heavy_first``
+    (the operand with more operations first); a backend picks the one its compiled code
+    prefers -- no value depends on it."""
+    lw = _Lowering(plan, order)
     signals = tuple(lw.expr_signal(s) if isinstance(s, ExprStep) else lw.fuzzy_signal(s)
                     for s in plan.steps)
     outputs = []

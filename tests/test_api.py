@@ -47,9 +47,9 @@ def test_facade_names_are_the_implementations() -> None:
     from smfc_fmi.build.fmu import build_plant_fmu
     from smfc_fmi.codegen.render import write_controller
     from smfc_fmi.fuzzy import type_reduce
-    from smfc_fmi.sim.sil_tr import c_type_reducer
     from smfc_fmi.sim.run import run_experiment
     from smfc_fmi.sim.sil import sil_controller
+    from smfc_fmi.sim.sil_tr import c_type_reducer
 
     assert sf.write_c is write_controller and sf.sil is sil_controller
     assert sf.run_experiment is run_experiment and sf.type_reduce is type_reduce

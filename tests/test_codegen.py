@@ -13,12 +13,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from smfc_fmi.build.cc import FP_FLAGS, STRICT_FLAGS, compile_objects
 from smfc_fmi.backends import FLOAT_NUMERICS as NUMERICS
+from smfc_fmi.backends import get
+from smfc_fmi.build.cc import FP_FLAGS, STRICT_FLAGS, compile_objects
+from smfc_fmi.codegen import render as render_mod
 from smfc_fmi.codegen import render_cdef, render_controller, write_controller
 from smfc_fmi.codegen.render import BUILD_LINE
-from smfc_fmi.codegen import render as render_mod
-from smfc_fmi.backends import get
 from smfc_fmi.describe import Controller, FuzzySystem, Rule, Triangle, Variable
 from smfc_fmi.errors import DescriptionError
 from smfc_fmi.paths import runtime_dir

@@ -20,11 +20,11 @@ import numpy as np
 import pytest
 from conftest import load_example
 
+from smfc_fmi.backends.fixed import formats, fuzzy_system, q_raw
 from smfc_fmi.build import cffi_build
 from smfc_fmi.build.cc import compile_objects
 from smfc_fmi.build.cffi_build import build_controller, build_executable, build_fix_runtime, replay
 from smfc_fmi.codegen import render_controller, write_controller
-from smfc_fmi.backends.fixed import formats, fuzzy_system, q_raw
 from smfc_fmi.describe import (
     Bell,
     Controller,

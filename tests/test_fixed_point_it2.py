@@ -21,11 +21,11 @@ import pytest
 from conftest import ROOT, load_example
 
 from smfc_fmi import DescriptionError
+from smfc_fmi.backends.fixed import formats, it2_system, q_raw
 from smfc_fmi.build import cffi_build
 from smfc_fmi.build.cc import compile_objects
 from smfc_fmi.build.cffi_build import build_controller, build_executable, replay
 from smfc_fmi.codegen import render_controller, write_controller
-from smfc_fmi.backends.fixed import formats, it2_system, q_raw
 from smfc_fmi.describe import (
     Bell,
     Controller,

@@ -9,7 +9,7 @@ import pytest
 from conftest import example_plans
 
 from smfc_fmi import catalog
-from smfc_fmi.ir import Alias, FuzzyEval, Let, lower
+from smfc_fmi.ir import ORDERS, Alias, FuzzyEval, Let, lower
 from smfc_fmi.reference import ReferenceController
 from smfc_fmi.reference.fuzzy import system
 
@@ -50,10 +50,11 @@ def _run_ir(ir, inputs, params, states):
     return outs, nxt, seen
 
 
+@pytest.mark.parametrize("order", ORDERS)
 @pytest.mark.parametrize("key", sorted(PLANS))
-def test_ir_equals_the_reference_and_stays_in_its_intervals(key):
+def test_ir_equals_the_reference_and_stays_in_its_intervals(key, order):
     plan = PLANS[key]
-    ir = lower(plan)
+    ir = lower(plan, order)
     ref = ReferenceController(plan)
     rng = random.Random(7)
     for _ in range(200):

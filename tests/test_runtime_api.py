@@ -15,14 +15,15 @@ from pathlib import Path
 import pytest
 from conftest import ROOT, load_example, require_tool
 
-from smfc_fmi.build import target as tgt
+from smfc_fmi.backends.fixed import q_raw
 from smfc_fmi.build.cc import STRICT_FLAGS
 from smfc_fmi.codegen import render as render_mod
-from smfc_fmi.backends.fixed import q_raw
 from smfc_fmi.codegen.render import render_config, render_controller, write_controller
 from smfc_fmi.codegen.runtime_version import RUNTIME_VERSION
 from smfc_fmi.fuzzy import type_reduce
 from smfc_fmi.paths import runtime_dir
+from smfc_fmi.sim.record import record
+from smfc_fmi.target.build import TARGET_NUMERICS, render_skeleton
 
 PENDULUM = load_example()
 IT2 = load_example(ROOT / "examples" / "it2_pendulum.py")
@@ -240,8 +241,8 @@ def _generated_c(plan, numeric: str) -> dict[str, str]:
     """Every C file smfc_fmi generates for ``plan`` (controller, drivers, host boundary and
     the LPC1768 harness and skeleton)."""
     files = {k: v for k, v in render_controller(plan, numeric).items() if k.endswith((".c", ".h"))}
-    if numeric in tgt.TARGET_NUMERICS:
-        files["main_lpc1768.c"] = tgt.render_skeleton(plan, numeric)
+    if numeric in TARGET_NUMERICS:
+        files["main_lpc1768.c"] = render_skeleton(plan, numeric)
         files[f"bench_{plan.name}.c"] = render_mod._env().get_template(
             "bench_lpc1768.c.j2").render(name=plan.name)
     return {k: v for k, v in files.items() if k != "smfc_config.h"}
@@ -372,7 +373,7 @@ def test_float32_bit_exact_under_every_compiler_and_flags(tmp_path: Path) -> Non
     gcc, clang = require_tool("gcc"), require_tool("clang")
     run = IT2.EXPERIMENT.runs[0]
     plan = run.controller.lower()
-    rec = tgt.record(plan, "float32", run=run, steps=CONTRACTION_STEPS)
+    rec = record(plan, "float32", run=run, steps=CONTRACTION_STEPS)
     assert len(rec.inputs) == CONTRACTION_STEPS and "closed loop" in rec.source
     pack = [struct.unpack("<I", struct.pack("<f", v))[0] for v in (x for r in rec.inputs for x in r)]
     n_in = len(plan.inputs)

@@ -18,8 +18,8 @@ import pytest
 from conftest import ROOT, load_example, require_tool
 
 from smfc_fmi import target as tgt
-from smfc_fmi.build import arm
 from smfc_fmi.backends.fixed import formats
+from smfc_fmi.build import arm
 from smfc_fmi.sim.target import target_report
 
 EX = load_example()

@@ -62,8 +62,8 @@ class Printer(ABC):
 
     @abstractmethod
     def fuzzy_args(self, st: FuzzyEval) -> tuple[list[Line], list[str]]:
-        """Statements that bring the arguments into the system's input formats, and the C
-        values of the arguments."""
+        """The statements of the arguments (each argument's operations, then what brings it
+        into the system's input format) and the C values of the arguments."""
 
     @abstractmethod
     def output(self, o: OutputIR) -> tuple[list[Line], str, str]:
@@ -85,8 +85,8 @@ class Printer(ABC):
 
     @abstractmethod
     def nonfinite(self, outputs: list[str]) -> tuple[list[Line], str]:
-        """Statements testing each output, and the C condition under which the step raises
-        SMFC_FLAG_NONFINITE."""
+        """Statements before the test, and the C condition (one output's test per line) under
+        which the step raises SMFC_FLAG_NONFINITE."""
 
     def extra_note(self, st: FuzzyEval, kind: str) -> str:
         """Format note of an extra output of a fuzzy evaluation (empty for floats)."""
@@ -121,6 +121,13 @@ class Backend(ABC):
     fixed: bool = False
     #: the c_runtime/ files of a controller without fuzzy systems
     base_runtime: tuple[str, ...] = COMMON_RUNTIME
+    #: evaluation order of independent operands in the step IR (smfc_fmi.ir.ORDERS): no value
+    #: depends on it, only the compiled code's size and speed
+    ir_order: str = "source"
+
+    def lower(self, plan: Plan) -> StepIR:
+        """The plan's step IR in this backend's evaluation order."""
+        return lower_ir(plan, self.ir_order)
 
     @abstractmethod
     def printer(self, ir: StepIR) -> Printer: ...
@@ -139,7 +146,7 @@ class Backend(ABC):
     def supports(self, plan: Plan) -> None:
         """Raise :class:`~smfc_fmi.errors.DescriptionError` naming what this backend cannot
         build (default: everything the plan holds is supported)."""
-        self.printer(lower_ir(plan))
+        self.printer(self.lower(plan))
 
     def __repr__(self) -> str:
         return f"<backend {self.name}>"

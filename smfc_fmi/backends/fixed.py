@@ -38,7 +38,6 @@ from typing import Any
 from .. import catalog
 from ..errors import DescriptionError
 from ..ir import Alias, Commit, FuzzyEval, Let, OutputIR, StepIR, Val
-from ..ir import lower as lower_ir
 from ..plan import FuzzySystem, Plan, Quantity
 from .base import COMMON_RUNTIME, Backend, Line, Printer, c_name, comment
 
@@ -503,6 +502,8 @@ class FixedPrinter(Printer):
         lines: list[Line] = []
         codes: list[str] = []
         for j, (a, inp) in enumerate(zip(st.args, sq["inputs"])):
+            for let in st.arg_stmts[j]:  # argument j, then its conversion (each in turn)
+                lines += self._stmt(let)
             av = self.get(a)
             if av.frac == inp["frac"]:
                 codes.append(av.code)
@@ -551,8 +552,7 @@ class FixedPrinter(Printer):
                     f"clipped to [{c.lo!r}, {c.hi!r}] in {q_name(sv.frac)}")
 
     def nonfinite(self, outputs: list[str]) -> tuple[list[Line], str]:
-        lines = [Line(f"const int saturated_{o} = {qfn('saturated')}(out->{o});") for o in outputs]
-        return lines, " || ".join(f"saturated_{o}" for o in outputs)
+        return [], "\n        || ".join(f"{qfn('saturated')}(out->{o})" for o in outputs)
 
     def member(self, q: Quantity, kind: str) -> dict[str, Any]:
         v = self.members[kind][q.name]
@@ -639,6 +639,9 @@ class FixedBackend(Backend):
 
     fixed = True
     base_runtime = COMMON_RUNTIME + ("smfc_fix.h", "smfc_fix.c", "smfc_fix_host.h")
+    #: inlined integer operations around a few calls: the heavier operand first keeps fewer
+    #: values live across the calls (measured on the LPC1768 build: fewer cycles)
+    ir_order = "heavy_first"
 
     def __init__(self, name: str = "q16.16") -> None:
         self.name = name
@@ -672,4 +675,5 @@ class FixedBackend(Backend):
 
 def formats(plan: Plan) -> dict[str, Any]:
     """The per-value formats of ``plan`` (what ``numeric.json`` holds)."""
-    return FixedBackend().printer(lower_ir(plan)).report()
+    b = FixedBackend()
+    return b.printer(b.lower(plan)).report()

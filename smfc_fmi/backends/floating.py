@@ -50,7 +50,8 @@ class FloatPrinter(Printer):
         return [Line(f"{self._decl(st.result)} = {self.value(st.source)};", st.comment)]
 
     def fuzzy_args(self, st: FuzzyEval) -> tuple[list[Line], list[str]]:
-        return [], [self.value(a) for a in st.args]
+        lines = [ln for lets in st.arg_stmts for let in lets for ln in self.statement(let)]
+        return lines, [self.value(a) for a in st.args]
 
     def output(self, o: OutputIR) -> tuple[list[Line], str, str]:
         lines = [ln for st in o.stmts for ln in self.statement(st)]
@@ -62,8 +63,7 @@ class FloatPrinter(Printer):
                     "")
 
     def nonfinite(self, outputs: list[str]) -> tuple[list[Line], str]:
-        lines = [Line(f"const int finite_{o} = smfc_isfinite_f(out->{o});") for o in outputs]
-        return lines, "!(" + " && ".join(f"finite_{o}" for o in outputs) + ")"
+        return [], "!(" + "\n        && ".join(f"smfc_isfinite_f(out->{o})" for o in outputs) + ")"
 
     def member(self, q: Quantity, kind: str) -> dict[str, Any]:
         notes = " ".join(n for n in (q.description, f"[{q.unit}]" if q.unit else "") if n)

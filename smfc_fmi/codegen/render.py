@@ -18,7 +18,6 @@ from ..backends import Backend, get
 from ..backends.base import Line, Printer, comment
 from ..errors import DescriptionError
 from ..ir import FuzzyEval, StepIR
-from ..ir import lower as lower_ir
 from ..paths import runtime_dir
 from ..plan import FuzzyStep, FuzzySystem, Plan
 from .jinja import environment
@@ -141,7 +140,7 @@ def _updates(printer: Printer, ir: StepIR) -> list[dict[str, Any]]:
 def context(plan: Plan, backend: Backend) -> dict[str, Any]:
     """The template context of ``plan`` in ``backend``'s numeric."""
     catalog.check_identifier("controller.name", plan.name)
-    ir = lower_ir(plan)
+    ir = backend.lower(plan)
     p = backend.printer(ir)
     systems = {fs.name: _system(p, plan, fs) for fs in plan.fuzzy_systems}
     signals = [_signal(p, systems, s) for s in ir.signals]

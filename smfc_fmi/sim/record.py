@@ -7,9 +7,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from ..backends.fixed import formats
 from ..build.cffi_build import CController, build_controller
 from ..build.fmu import plant_fmu
-from ..backends.fixed import formats
 from ..plan import Plan
 from .fmu_component import FmuComponent
 from .loop import closed_loop

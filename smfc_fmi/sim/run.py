@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..build.fmu import build_controller_fmu, plant_fmu
 from ..backends import NUMERICS, get
+from ..build.fmu import build_controller_fmu, plant_fmu
 from ..describe.experiment import Experiment, Run
 from ..errors import DescriptionError
 from ..plan import Plan

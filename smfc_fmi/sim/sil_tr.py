@@ -25,7 +25,6 @@ from ..fuzzy.reducers import parse_options, validate
 from ..paths import runtime_dir
 
 
-
 def source_files() -> list[Path]:
     """The runtime files the reducers are built from: smfc_tr.c and every runtime header
     (smfc_runtime.h pulls in others depending on the numeric)."""

@@ -25,6 +25,7 @@ from ..build import arm
 from ..build.cffi_build import controller_sources
 from ..codegen.jinja import environment
 from ..codegen.render import write_controller
+from ..codegen.runtime_version import RUNTIME_VERSION
 from ..errors import DescriptionError
 from ..paths import runtime_dir
 from ..plan import Plan
@@ -96,6 +97,7 @@ def _skeleton_context(plan: Plan, numeric: str, encoders: Sequence[str] | None,
             if r in names_in:
                 rate_scale[r] = round(2.0 ** (fr[f"in:{r}"] - f + 16) / T)
     return {"name": plan.name, "digest": plan.digest, "numeric": numeric, "fixed": fixed,
+            "runtime_version": RUNTIME_VERSION,
             "T_repr": repr(T), "encoders": [{"name": e, "index": names_in.index(e),
                                              "frac": fr.get(f"in:{e}")} for e in encoders],
             "rates": [{"name": r, "index": names_in.index(r), "of": e,
@@ -135,7 +137,7 @@ def build_target(plan: Plan, numeric: str, out_dir: str | Path, mcu: str = "lpc1
     out = Path(out_dir)
     write_controller(plan, numeric, out)
     env = environment()
-    ctx = {"name": plan.name}
+    ctx = {"name": plan.name, "runtime_version": RUNTIME_VERSION, "fixed": is_fixed(numeric)}
     (out / f"bench_{plan.name}.c").write_text(
         env.get_template("lpc1768/bench_lpc1768.c.j2").render(ctx))
     (out / "lpc1768.ld").write_text(env.get_template("lpc1768/lpc1768.ld.j2").render(ctx))
