@@ -17,7 +17,7 @@ from conftest import ROOT, load_example, require_tool
 
 from smfc_fmi.backends.fixed import q_raw
 from smfc_fmi.build.cc import STRICT_FLAGS
-from smfc_fmi.codegen import render as render_mod
+from smfc_fmi.codegen.jinja import environment
 from smfc_fmi.codegen.render import render_config, render_controller, write_controller
 from smfc_fmi.codegen.runtime_version import RUNTIME_VERSION
 from smfc_fmi.fuzzy import type_reduce
@@ -84,9 +84,10 @@ def test_codegen_prints_enumerator_names_only() -> None:
     Python code generator prints is an enumerator of smfc_enums.h or a runtime macro, and no
     codegen source pairs an enumerator with a number."""
     names = {k for vals in _enums().values() for k in vals}
-    src = "\n".join(p.read_text() for p in (ROOT / "smfc_fmi" / "codegen").glob("*.py"))
-    printed = set(re.findall(r'"(SMFC_(?:MF|TNORM|TR)_[A-Z0-9_]+)"', src))
-    assert printed and printed <= names, printed - names
+    gen = [*(ROOT / "smfc_fmi" / "codegen").glob("*.py"), *(ROOT / "smfc_fmi" / "backends").glob("*.py")]
+    src = "\n".join(p.read_text() for p in gen)
+    # every enumerator the generator prints comes from the catalogue (which writes the header)
+    assert not re.findall(r'"(SMFC_(?:MF|TNORM|TR)_[A-Z0-9_]+)"', src)
     assert not re.search(r"SMFC_(MF|TNORM|TR)_[A-Z0-9_]+\"?\s*[:=]\s*-?\d", src)
     for numeric in ("float64", "q16.16"):
         c = render_controller(IT2.EXPERIMENT.runs[0].controller.lower(), numeric)
@@ -243,8 +244,9 @@ def _generated_c(plan, numeric: str) -> dict[str, str]:
     files = {k: v for k, v in render_controller(plan, numeric).items() if k.endswith((".c", ".h"))}
     if numeric in TARGET_NUMERICS:
         files["main_lpc1768.c"] = render_skeleton(plan, numeric)
-        files[f"bench_{plan.name}.c"] = render_mod._env().get_template(
-            "bench_lpc1768.c.j2").render(name=plan.name)
+        files[f"bench_{plan.name}.c"] = environment().get_template(
+            "lpc1768/bench_lpc1768.c.j2").render(name=plan.name, runtime_version=RUNTIME_VERSION,
+                                                 fixed=numeric == "q16.16")
     return {k: v for k, v in files.items() if k != "smfc_config.h"}
 
 
@@ -287,7 +289,9 @@ def test_contraction_pinned_off_in_every_c_file() -> None:
         for numeric in ("float64", "float32", "q16.16"):
             texts.update({f"{numeric}/{k}": v for k, v in _generated_c(plan, numeric).items()
                           if k.endswith(".c")})
-    texts["model.c"] = (ROOT / "templates" / "fmu_controller_model.c.j2").read_text()
+    texts["model.c"] = environment().get_template("fmu/fmu_controller_model.c.j2").render(
+        name="m", digest="", numeric="float64", fmi_version=2, T="0.001", inputs=[], outputs=[],
+        params=[], states=[])
     for name, text in texts.items():
         assert guard in text, name
         assert text.index(guard) < text.index("#include"), name

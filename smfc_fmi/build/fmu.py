@@ -121,7 +121,7 @@ _CORE = (("fmu", "smfc_fmu_core.c"), ("fmu", "smfc_fmu_core.h"), ("fmu", "smfc_f
 _LAYER = {2: (("fmi2", "smfc_fmi2.c"), *_CORE), 3: (("fmi3", "smfc_fmi3.c"), *_CORE)}
 _TEMPLATES = tuple(f"fmu/{n}" for n in (
     "modelDescription2.xml.j2", "modelDescription3.xml.j2", "buildDescription.xml.j2",
-    "smfc_fmu_config.h.j2", "fmu_controller_model.c.j2"))
+    "smfc_fmu_config.h.j2", "fmu_controller_model.c.j2")) + ("common/contract_off.j2",)
 _KINDS = {("parameter", "fixed"): "SMFC_FMU_PARAMETER_FIXED",
           ("parameter", "tunable"): "SMFC_FMU_PARAMETER_TUNABLE",
           ("input", "continuous"): "SMFC_FMU_INPUT", ("input", "discrete"): "SMFC_FMU_INPUT",
