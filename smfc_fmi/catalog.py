@@ -297,9 +297,11 @@ MF_KINDS: Mapping[str, MFKind] = {k.name: k for k in (
     MFKind("it2_gsigma", 9, True, ("m", "k_lo", "k_hi"), _it2_gsigma, lambda c: [c[0]],
            "interval type-2 Gaussian with uncertain spread"),
     MFKind("it2_twidth", 10, True, ("c", "1/d1", "1/d2"), _it2_twidth,
-           lambda c: [c[0] - 1.0 / c[2], c[0] + 1.0 / c[2]], "interval type-2 triangle with uncertain width (3.17)"),
+           lambda c: [c[0] - 1.0 / c[2], c[0] + 1.0 / c[2]],
+           "interval type-2 triangle with uncertain width (3.17)"),
     MFKind("it2_tcentre", 11, True, ("c1", "c2", "mid", "1/d"), _it2_tcentre,
-           lambda c: [c[0] - 1.0 / c[3], c[1] + 1.0 / c[3]], "interval type-2 triangle with uncertain centre (3.17)"),
+           lambda c: [c[0] - 1.0 / c[3], c[1] + 1.0 / c[3]],
+           "interval type-2 triangle with uncertain centre (3.17)"),
     MFKind("it2_ellip", 12, True, ("c", "1/d", "a1", "1/a1", "a2", "1/a2"), _it2_ellip,
            lambda c: [c[0] - 1.0 / c[1], c[0] + 1.0 / c[1]], "interval type-2 elliptic (3.18)"),
 )}

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Union
+from typing import Any, Union
 
 from .. import catalog
 from ..errors import DescriptionError
@@ -139,12 +139,12 @@ class FuzzyCall(Expr):
     ``"h_lo<i>"``/``"h_hi<i>"`` (normalised lower/upper firing of rule i, type-2, 6.204).
     """
 
-    system: object  # FuzzySystem or IT2FuzzySystem; typed loosely to avoid an import cycle
+    system: Any  # FuzzySystem or IT2FuzzySystem (describe.fuzzy imports this module)
     args: tuple[Expr, ...]
     what: str = "y"
 
     def tree(self) -> tuple:
-        return ("fuzzy", self.system.name, tuple(a.tree() for a in self.args), self.what)  # type: ignore[attr-defined]
+        return ("fuzzy", self.system.name, tuple(a.tree() for a in self.args), self.what)
 
 
 def _f(op: str):

@@ -70,7 +70,7 @@ class Rule:
     then: str | float
 
 
-def grid_rules(table: Sequence[Sequence[str | float]]) -> list[Rule]:
+def grid_rules(table: Sequence[Sequence[str | float]]) -> list[Rule | _GridRule]:
     """Rules of a two-input table: ``table[i][j]`` is the output for term i of input 1 and term j
     of input 2, in the order the terms were declared (book Tables 4.1, 4.3, 4.4)."""
     if not table or not all(isinstance(r, Sequence) and not isinstance(r, str) for r in table):
@@ -131,8 +131,9 @@ class FuzzySystem:
                 raise DescriptionError(f"{fs}.rules", "grid table",
                                        f"a grid table needs exactly 2 inputs, got {len(self.inputs)}")
             n1, n2 = (len(v.terms) for v in self.inputs)
-            rows = max(r.i for r in self.rules) + 1
-            if rows != n1 or any(sum(1 for r in self.rules if r.i == i) != n2 for i in range(rows)):
+            grid = [r for r in self.rules if isinstance(r, _GridRule)]
+            rows = max(r.i for r in grid) + 1
+            if rows != n1 or any(sum(1 for r in grid if r.i == i) != n2 for i in range(rows)):
                 raise DescriptionError(f"{fs}.rules.table", "shape", f"must be {n1} x {n2} "
                                        f"(terms of {self.inputs[0].name} x {self.inputs[1].name})")
         for k, r in enumerate(self.rules):

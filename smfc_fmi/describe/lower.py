@@ -10,7 +10,7 @@ h_hi<i>) to the signals named in ``extra``; unnamed uses get hidden signals
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Protocol
 
 from .. import plan as P
@@ -19,17 +19,25 @@ from .expr import Expr, FuzzyCall, Op, Ref
 
 
 class _Quantity(Protocol):
-    name: str
-    value: float
-    lo: float
-    hi: float
-    unit: str
-    description: str
-    tunable: bool
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> float: ...
+    @property
+    def lo(self) -> float: ...
+    @property
+    def hi(self) -> float: ...
+    @property
+    def unit(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def tunable(self) -> bool: ...
 
 
 class _System(Protocol):
-    name: str
+    @property
+    def name(self) -> str: ...
 
     def lower(self) -> P.FuzzySystem: ...
 
@@ -37,18 +45,26 @@ class _System(Protocol):
 class Description(Protocol):
     """What lowering reads of a :class:`~smfc_fmi.describe.controller.Controller`."""
 
-    name: str
-    sample_time: float
-    description: str
-    inputs: list[_Quantity]
-    parameters: list[_Quantity]
-    states: list[_Quantity]
-    signals: list[tuple[str, Expr, str]]
-    updates: dict[str, tuple[Expr, str]]
-    outputs: list[tuple[str, Expr, str, str]]
-
     @property
-    def fuzzy_systems(self) -> dict[str, _System]: ...
+    def name(self) -> str: ...
+    @property
+    def sample_time(self) -> float: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def inputs(self) -> Sequence[_Quantity]: ...
+    @property
+    def parameters(self) -> Sequence[_Quantity]: ...
+    @property
+    def states(self) -> Sequence[_Quantity]: ...
+    @property
+    def signals(self) -> Sequence[tuple[str, Expr, str]]: ...
+    @property
+    def updates(self) -> Mapping[str, tuple[Expr, str]]: ...
+    @property
+    def outputs(self) -> Sequence[tuple[str, Expr, str, str]]: ...
+    @property
+    def fuzzy_systems(self) -> Mapping[str, _System]: ...
 
 
 def _steps(c: Description) -> tuple[P.Step, ...]:
@@ -57,11 +73,11 @@ def _steps(c: Description) -> tuple[P.Step, ...]:
 
     def fuzzy(e: FuzzyCall, owner: str, name: str | None, desc: str = "") -> str:
         args = tuple(walk(a, owner).tree() for a in e.args)
-        key = (e.system.name, json.dumps(args))  # type: ignore[attr-defined]
+        key = (e.system.name, json.dumps(args))
         step = groups.get(key)
         if step is None:
             target = name if name is not None and e.what == "y" else f"{owner}_fz{len(groups) + 1}"
-            step = {"target": target, "system": e.system.name,  # type: ignore[attr-defined]
+            step = {"target": target, "system": e.system.name,
                     "args": args, "extra": {}, "description": desc, "hidden": target != name}
             groups[key] = step
             steps.append(step)
