@@ -99,3 +99,22 @@ def test_interval_rules_contain_every_sampled_result(op):
             if math.isnan(y):  # outside the domain (sqrt of a negative): no interval holds NaN
                 continue
             assert lo - 1e-12 * abs(lo) <= y <= hi + 1e-12 * abs(hi), (op, ivs, xs, y)
+
+
+def test_common_subexpressions_are_computed_once():
+    import smfc_fmi as sf
+
+    c = sf.Controller("cse", 1e-3)
+    a, b = c.input("a", range=(-1.0, 1.0)), c.input("b")
+    x = c.signal("x", sf.sin(a) * (a - b))
+    y = c.signal("y", (a - b) + sf.sin(a))  # the same sin(a) and a - b
+    k = c.state("k", 0.0, (-5.0, 5.0))
+    c.update(k, (a - b) - k)  # a - b again, inside the update
+    c.output("u", x + y)
+    plan = c.lower()
+    ir = lower(plan)
+    ops = [(st.op, tuple(v.name for v in st.args)) for st in ir.statements() if isinstance(st, Let)]
+    assert ops.count(("sin", ("a",))) == 1 and ops.count(("sub", ("a", "b"))) == 1
+    ref = ReferenceController(plan)
+    for v in ([0.3, -0.2], [-1.0, 2.0]):
+        assert _run_ir(ir, v, ref.params, list(ref.states))[0] == ref.step(v)[0]
