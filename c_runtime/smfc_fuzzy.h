@@ -48,7 +48,7 @@ typedef struct {
     const smfc_t1_input_f *inputs;  /* n_inputs */
     unsigned n_rules;
     const signed char *antecedents; /* n_rules x n_inputs, row-major; MF index, -1 = any */
-    const smfc_real *consequents;   /* n_rules singletons */
+    const smfc_real *consequents;   /* n_rules singletons (NULL with first-order rows) */
     smfc_tnorm tnorm;
     smfc_real no_fire;              /* the output when every firing is 0 (or NaN) */
 } smfc_t1_system_f;

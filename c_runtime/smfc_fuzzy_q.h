@@ -73,7 +73,7 @@ typedef struct {
     const smfc_t1_input_q *inputs;
     unsigned n_rules;
     const signed char *antecedents; /* n_rules x n_inputs, MF index, -1 = any */
-    const smfc_q *consequents;      /* in the system's output format */
+    const smfc_q *consequents;      /* output format (NULL with first-order rows) */
     smfc_tnorm tnorm;
     smfc_q no_fire;                 /* in the output format */
 } smfc_t1_system_q;

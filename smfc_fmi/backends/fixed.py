@@ -581,16 +581,17 @@ class FixedPrinter(Printer):
         kinds = ("smfc_it2_mf_q", "smfc_it2_input_q") if fs.it2 else ("smfc_mf_q", "smfc_t1_input_q")
         ctx: dict[str, Any] = {"inputs": inputs, "mf_type": kinds[0], "input_type": kinds[1],
                                "no_fire": f"{sq['no_fire']} /* no_fire = {fs.no_fire!r} */",
-                               "note": f", output {out}", "cons_type": "int32_t", "tsk": None}
+                               "note": f", output {out}", "cons_type": "smfc_q", "tsk": None}
         if fs.it2:
             ctx.update(c_lo=[str(c) for c in sq["c_lo"]], c_hi=[str(c) for c in sq["c_hi"]],
                        q=f"{sq['q']} /* q = {fs.q!r} */")
         else:
-            ctx["cons"] = [str(c) for c in sq["cons"]]
-            if sq["order"]:
+            if not sq["order"]:
+                ctx["cons"] = [str(c) for c in sq["cons"]]
+            else:
                 guard = sq["frac"] + TSK_GUARD
                 ctx["tsk"] = {"rows": [", ".join(str(v) for v in r) for r in sq["rows"]],
-                              "row_type": "int32_t",
+                              "row_type": "smfc_q",
                               "note": f"c0 ({out}), a_j with {', '.join(map(str, sq['tsk_frac']))} "
                                       "fraction bits",
                               "extra": [f"{', '.join(f'{s}u' for s in sq['tsk_sh'])}",

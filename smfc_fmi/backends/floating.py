@@ -97,7 +97,7 @@ class FloatPrinter(Printer):
             ctx.update(c_lo=[lit(c) for c in fs.c_lo], c_hi=[lit(c) for c in fs.c_hi],
                        q=f"{lit(fs.q)} /* q */", cons_type="smfc_real")
         elif fs.order:
-            ctx.update(cons=[lit(r[0]) for r in fs.consequents], cons_type="smfc_real",
+            ctx.update(cons_type="smfc_real",
                        tsk={"rows": [", ".join(lit(v) for v in r) for r in fs.consequents],
                             "row_type": "smfc_real", "note": "", "extra": []})
         else:
