@@ -62,7 +62,8 @@ typedef struct {
 } smfc_it2_system_f;
 
 /* caller buffers: g_lo/g_hi hold sum over inputs of n_mfs grades, f_lo/f_hi n_rules firings,
- * work SMFC_TR_WORK(n_rules) smfc_tr_slot_f elements: { g_lo, g_hi, f_lo, f_hi, work } */
+ * work SMFC_TR_WORK_F(n_rules) smfc_tr_slot_f elements (SMFC_TR_WORK in float builds):
+ * { g_lo, g_hi, f_lo, f_hi, work } */
 typedef struct {
     smfc_real *g_lo;
     smfc_real *g_hi;

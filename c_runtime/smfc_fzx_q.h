@@ -64,7 +64,8 @@ typedef struct {
 } smfc_it2_system_q;
 
 /* caller buffers: g_lo/g_hi sum over inputs of n_mfs, f_lo/f_hi n_rules (Q2.30),
- * work SMFC_TR_WORK(n_rules) smfc_tr_slot_q elements: { g_lo, g_hi, f_lo, f_hi, work } */
+ * work SMFC_TR_WORK_Q(n_rules) smfc_tr_slot_q elements (SMFC_TR_WORK in fixed builds):
+ * { g_lo, g_hi, f_lo, f_hi, work } */
 typedef struct {
     smfc_q *g_lo;
     smfc_q *g_hi;
