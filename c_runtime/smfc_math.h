@@ -8,8 +8,8 @@
  *
  * Accuracy against float64 math (asserted by tests/test_fixed_point.py on dense grids):
  *   smfc_exp_f32   <= 1.5 ulp (Cody-Waite ln 2 reduction, degree-7 Taylor, 2^k by the exponent)
- *   smfc_sin_f32, smfc_cos_f32  <= 2 ulp for |x| <= 200 (3-part Cody-Waite pi/2 reduction,
- *                  degree 9/10 Taylor on [-pi/4, pi/4]); larger |x| lose accuracy gradually
+ *   smfc_sin_f32, smfc_cos_f32  <= 2.5 ulp for |x| <= 200, 2.2 measured (3-part Cody-Waite
+ *                  pi/2 reduction, degree 9/10 Taylor on [-pi/4, pi/4]); larger |x| lose accuracy gradually
  *                  (the reduction products are no longer exact) but stay deterministic;
  *                  |x| >= 4.6e18 gives NaN
  *   smfc_tanh_f32  <= 3 ulp (odd Taylor polynomial below 0.25, (1 - e^-2x) / (1 + e^-2x) above)
