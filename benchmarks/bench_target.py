@@ -41,7 +41,6 @@ def _load(path: Path):
 
 def t1_5x5_controller(it2):
     """The IT2 example's controller with type-1 Gaussian MFs (same centres, sigma, table)."""
-    import math
 
     from smfc_fmi.describe import (
         Controller,
@@ -62,11 +61,7 @@ def t1_5x5_controller(it2):
     fs = FuzzySystem("fz", [var("s_n"), var("ds_n")], grid_rules(it2.TABLE_4_4),
                      outputs=dict(it2.SINGLETONS))
     c = Controller("t1_5x5", sample_time=it2.T, description="type-1 twin of it2_pendulum")
-    theta = c.input("theta", range=(-math.pi, math.pi), unit="rad")
-    dtheta = c.input("dtheta", range=(-50.0, 50.0), unit="rad/s")
-    th_d = c.input("theta_d", range=(-math.pi, math.pi), unit="rad")
-    dth_d = c.input("dtheta_d", range=(-50.0, 50.0), unit="rad/s")
-    ddth_d = c.input("ddtheta_d", range=(-500.0, 500.0), unit="rad/s2")
+    theta, dtheta, th_d, dth_d, ddth_d = it2.pendulum_inputs(c)
     lam = c.parameter("lam", 10.0, range=(0.0, 1000.0))
     g_hat = c.parameter("g_hat", 9.0)
     phi_s = c.parameter("phi_s", 0.5, range=(1e-3, 1e3))

@@ -46,6 +46,26 @@ static double now_ns(void)
     return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
 }
 
+/* reps passes over the sets with method m: the elapsed ns (y_l + y_r summed into *sink) */
+static double timed(smfc_tr_method m, const smfc_real *data, size_t sets, size_t n, size_t reps,
+                    smfc_tr_slot_f *work, double *sink)
+{
+    size_t r, s;
+    smfc_real yl, yr;
+    double acc = 0.0;
+    const double t0 = now_ns();
+    for (r = 0; r < reps; r++) {
+        for (s = 0; s < sets; s++) {
+            const smfc_real *b = data + s * 4u * n;
+            smfc_tr_reduce_f(m, b, b + n, b + 2u * n, b + 3u * n, n, SMFC_R(0.5), SMFC_R(0.0),
+                             SMFC_R(0.0), work, &yl, &yr);
+            acc += (double)yl + (double)yr;
+        }
+    }
+    *sink += acc;
+    return now_ns() - t0;
+}
+
 int main(int argc, char **argv)
 {
     static const smfc_tr_method methods[9] = {SMFC_TR_KM, SMFC_TR_EKM, SMFC_TR_IASC,
@@ -54,8 +74,8 @@ int main(int argc, char **argv)
     static const char *names[9] = {"km", "ekm", "iasc", "eiasc", "sortfree", "nt", "bmm",
                                    "first_order", "wm"};
     FILE *f;
-    size_t sets, n, i, k, s;
-    smfc_real *data, yl, yr;
+    size_t sets, n, i, k;
+    smfc_real *data;
     smfc_tr_slot_f *work;
     double target, sink = 0.0;
     if (argc != 3 || (f = fopen(argv[1], "r")) == NULL || fscanf(f, "%zu %zu", &sets, &n) != 2) {
@@ -76,35 +96,17 @@ int main(int argc, char **argv)
     }
     fclose(f);
     for (k = 0; k < 9; k++) {
-        size_t reps = 1, r, trial;
-        double best = 1e300, t0, dt;
+        size_t reps = 1, trial;
+        double best = 1e300, dt;
         for (;;) { /* calibrate */
-            t0 = now_ns();
-            for (r = 0; r < reps; r++) {
-                for (s = 0; s < sets; s++) {
-                    const smfc_real *b = data + s * 4u * n;
-                    smfc_tr_reduce_f(methods[k], b, b + n, b + 2u * n, b + 3u * n, n, SMFC_R(0.5),
-                                     SMFC_R(0.0), SMFC_R(0.0), work, &yl, &yr);
-                    sink += (double)yl;
-                }
-            }
-            dt = now_ns() - t0;
+            dt = timed(methods[k], data, sets, n, reps, work, &sink);
             if (dt >= target || reps > ((size_t)1 << 30)) {
                 break;
             }
             reps *= 2u;
         }
         for (trial = 0; trial < 3; trial++) {
-            t0 = now_ns();
-            for (r = 0; r < reps; r++) {
-                for (s = 0; s < sets; s++) {
-                    const smfc_real *b = data + s * 4u * n;
-                    smfc_tr_reduce_f(methods[k], b, b + n, b + 2u * n, b + 3u * n, n, SMFC_R(0.5),
-                                     SMFC_R(0.0), SMFC_R(0.0), work, &yl, &yr);
-                    sink += (double)yr;
-                }
-            }
-            dt = (now_ns() - t0) / ((double)reps * (double)sets);
+            dt = timed(methods[k], data, sets, n, reps, work, &sink) / ((double)reps * (double)sets);
             if (dt < best) {
                 best = dt;
             }

@@ -64,13 +64,18 @@ def switching_system(reducer: str = "sortfree", table=None, n: int = 5, name: st
                           grid_rules(table or TABLE_4_4), SINGLETONS, reducer=reducer)
 
 
+def pendulum_inputs(c: Controller):
+    """The inputs theta, dtheta and the reference theta_d, dtheta_d, ddtheta_d, declared in c."""
+    return (c.input("theta", range=(-math.pi, math.pi), unit="rad"),
+            c.input("dtheta", range=(-50.0, 50.0), unit="rad/s"),
+            c.input("theta_d", range=(-math.pi, math.pi), unit="rad"),
+            c.input("dtheta_d", range=(-50.0, 50.0), unit="rad/s"),
+            c.input("ddtheta_d", range=(-500.0, 500.0), unit="rad/s2"))
+
+
 def controller(reducer: str = "sortfree") -> Controller:
     c = Controller("it2_pendulum", sample_time=T, description="IT2 SMFC, Table 4.4, adaptive gain")
-    theta = c.input("theta", range=(-math.pi, math.pi), unit="rad")
-    dtheta = c.input("dtheta", range=(-50.0, 50.0), unit="rad/s")
-    th_d = c.input("theta_d", range=(-math.pi, math.pi), unit="rad")
-    dth_d = c.input("dtheta_d", range=(-50.0, 50.0), unit="rad/s")
-    ddth_d = c.input("ddtheta_d", range=(-500.0, 500.0), unit="rad/s2")
+    theta, dtheta, th_d, dth_d, ddth_d = pendulum_inputs(c)
     lam = c.parameter("lam", 10.0, range=(0.0, 1000.0))
     g_hat = c.parameter("g_hat", 9.0)
     phi_s = c.parameter("phi_s", 0.1, range=(1e-3, 1e3), description="scale of s")

@@ -32,6 +32,20 @@ def load_example(path: Path = EXAMPLE):
     return mod
 
 
+
+def compile_q16_with_gcc_and_clang(plan, out: Path) -> None:
+    """The q16.16 C of ``plan`` compiles with gcc and with clang (each in ``out / cc``); a
+    missing compiler fails the test."""
+    from smfc_fmi.build.cc import compile_objects
+    from smfc_fmi.codegen import write_controller
+
+    for cc in ("gcc", "clang"):
+        if shutil.which(cc) is None:
+            pytest.fail(f"{cc} not found")
+        d = out / cc
+        write_controller(plan, "q16.16", d)
+        compile_objects(sorted(d.glob("*.c")), d / "obj", include=[d], cc=cc)
+
 @pytest.fixture(scope="session")
 def pendulum():
     """The example module (controller(kind), EXPERIMENT, REFERENCES, PLANT, GAIN)."""

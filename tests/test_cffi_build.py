@@ -9,14 +9,15 @@ so u may differ by 2 K; such steps must have |s| < F32_SIGN_EPS and be at most F
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import shutil
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import pytest
+from conftest import load_example
 
+import smfc_fmi as sf
 from smfc_fmi import catalog
 from smfc_fmi.backends import FLOAT_NUMERICS as NUMERICS
 from smfc_fmi.build.cffi_build import (
@@ -26,26 +27,11 @@ from smfc_fmi.build.cffi_build import (
     build_runtime,
     replay,
 )
-from smfc_fmi.describe import (
-    Bell,
-    Controller,
-    FuzzySystem,
-    Gaussian,
-    LeftShoulder,
-    RightShoulder,
-    Rule,
-    Sigmoid,
-    Trapezoid,
-    Triangle,
-    Variable,
-    grid_rules,
-)
 from smfc_fmi.errors import BuildError, DescriptionError, SimulationError
 from smfc_fmi.plan import FLAG_NO_FIRE, FLAG_NONFINITE, Plan
 from smfc_fmi.reference import ReferenceController
 from smfc_fmi.reference.fuzzy import mf_eval
 
-ROOT = Path(__file__).resolve().parent.parent
 KINDS = ("fuzzy_gain", "conventional", "adaptive_gain")
 F64_REL = 1e-12
 F32_REL = 4e-6
@@ -53,16 +39,7 @@ F32_SIGN_EPS = 1e-6
 F32_SIGN_STEPS = 10
 
 
-def _example():
-    spec = importlib.util.spec_from_file_location("pendulum_fuzzy_gain_example_c",
-                                                  ROOT / "examples" / "pendulum_fuzzy_gain.py")
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-EX = _example()
+EX = load_example()
 PLANS = {k: EX.controller(k).lower() for k in KINDS}
 
 
@@ -209,9 +186,9 @@ def test_sanitized_executable_replays_reference(kind: str, tmp_path: Path) -> No
 # -- fuzzy corner cases --------------------------------------------------------------------------
 def _fuzzy_plan() -> Plan:
     """y = F(x) with one triangle on [0, 1] (no rule fires outside), z = x passed through."""
-    fs = FuzzySystem("narrow", [Variable("x", (0.0, 1.0), {"M": Triangle(0.0, 0.5, 1.0)})],
-                     [Rule(("M",), 3.0)], no_fire=0.7)
-    c = Controller("nofire", 1e-3)
+    fs = sf.FuzzySystem("narrow", [sf.Variable("x", (0.0, 1.0), {"M": sf.Triangle(0.0, 0.5, 1.0)})],
+                     [sf.Rule(("M",), 3.0)], no_fire=0.7)
+    c = sf.Controller("nofire", 1e-3)
     x = c.input("x", 0.5)
     c.output("y", c.signal("y", fs(x)))
     c.output("z", x)
@@ -236,17 +213,17 @@ def test_no_fire_and_nonfinite_flags(build_root: Path) -> None:
 
 
 def test_min_tnorm_grid_and_any_rules_bit_exact(build_root: Path) -> None:
-    terms = {"N": LeftShoulder(-1.0, 0.0), "Z": Triangle(-1.0, 0.0, 1.0),
-             "P": RightShoulder(0.0, 1.0)}
-    grid = FuzzySystem("table", [Variable("a", (-2.0, 2.0), terms),
-                                 Variable("b", (-2.0, 2.0), terms)],
-                       grid_rules([[-1.0, -0.5, 0.0], [-0.5, 0.0, 0.5], [0.0, 0.5, 1.0]]),
+    terms = {"N": sf.LeftShoulder(-1.0, 0.0), "Z": sf.Triangle(-1.0, 0.0, 1.0),
+             "P": sf.RightShoulder(0.0, 1.0)}
+    grid = sf.FuzzySystem("table", [sf.Variable("a", (-2.0, 2.0), terms),
+                                 sf.Variable("b", (-2.0, 2.0), terms)],
+                       sf.grid_rules([[-1.0, -0.5, 0.0], [-0.5, 0.0, 0.5], [0.0, 0.5, 1.0]]),
                        tnorm="min")
-    anyr = FuzzySystem("anyr", [Variable("a", (-2.0, 2.0), {"G": Gaussian(0.3, 0.7), "B":
-                                                              Bell(0.5, 2.0, -0.2)}),
-                                Variable("b", (-2.0, 2.0), {"S": Sigmoid(3.0, 0.1)})],
-                       [Rule(("G", None), 1.5), Rule((None, "S"), -2.0), Rule(("B", "S"), 0.25)])
-    c = Controller("two_in", 1e-3)
+    anyr = sf.FuzzySystem("anyr", [sf.Variable("a", (-2.0, 2.0), {"G": sf.Gaussian(0.3, 0.7), "B":
+                                                              sf.Bell(0.5, 2.0, -0.2)}),
+                                sf.Variable("b", (-2.0, 2.0), {"S": sf.Sigmoid(3.0, 0.1)})],
+                       [sf.Rule(("G", None), 1.5), sf.Rule((None, "S"), -2.0), sf.Rule(("B", "S"), 0.25)])
+    c = sf.Controller("two_in", 1e-3)
     a, b = c.input("a"), c.input("b")
     c.output("y", c.signal("y", grid(a, b)))
     c.output("w", c.signal("w", anyr(b, a)))
@@ -259,9 +236,9 @@ def test_min_tnorm_grid_and_any_rules_bit_exact(build_root: Path) -> None:
 
 
 # -- membership functions ----------------------------------------------------------------------
-MFS = [Trapezoid(-1.0, 0.0, 0.5, 2.0), Triangle(-0.3, 0.1, 0.2), LeftShoulder(-1.0, 0.5),
-       RightShoulder(0.2, 1.7), Gaussian(0.3, 0.7), Gaussian(-1.0, 2.0, scale="sigma2"),
-       Bell(0.5, 2.0, -0.2), Bell(3.0, 0.3, 1.0), Sigmoid(3.0, 0.1), Sigmoid(-0.5, -2.0)]
+MFS = [sf.Trapezoid(-1.0, 0.0, 0.5, 2.0), sf.Triangle(-0.3, 0.1, 0.2), sf.LeftShoulder(-1.0, 0.5),
+       sf.RightShoulder(0.2, 1.7), sf.Gaussian(0.3, 0.7), sf.Gaussian(-1.0, 2.0, scale="sigma2"),
+       sf.Bell(0.5, 2.0, -0.2), sf.Bell(3.0, 0.3, 1.0), sf.Sigmoid(3.0, 0.1), sf.Sigmoid(-0.5, -2.0)]
 GRID = ([-5.0 + 0.01 * i for i in range(1001)]
         + [-1e300, -1e30, -1e6, -1e3, 1e3, 1e6, 1e30, 1e300, -math.inf, math.inf, math.nan])
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import re
 import shutil
@@ -12,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import load_example
 
 from smfc_fmi.backends import FLOAT_NUMERICS as NUMERICS
 from smfc_fmi.backends import get
@@ -24,21 +24,11 @@ from smfc_fmi.errors import DescriptionError
 from smfc_fmi.paths import runtime_dir
 from smfc_fmi.reference import ReferenceController
 
-ROOT = Path(__file__).resolve().parent.parent
 KINDS = ("fuzzy_gain", "conventional", "adaptive_gain")
 COMPILERS = ("gcc", "/usr/bin/clang")
 
 
-def _example():
-    spec = importlib.util.spec_from_file_location("pendulum_fuzzy_gain_example",
-                                                  ROOT / "examples" / "pendulum_fuzzy_gain.py")
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-EXAMPLE = _example()
+EXAMPLE = load_example()
 PLANS = {k: EXAMPLE.controller(k).lower() for k in KINDS}
 
 

@@ -6,22 +6,8 @@ import math
 
 import pytest
 
+import smfc_fmi as sf
 from smfc_fmi import DescriptionError
-from smfc_fmi.describe import (
-    Bell,
-    Controller,
-    FuzzySystem,
-    Gaussian,
-    LeftShoulder,
-    RightShoulder,
-    Rule,
-    Sigmoid,
-    Trapezoid,
-    Triangle,
-    Variable,
-    grid_rules,
-    sign,
-)
 
 
 def _raises(field: str, fn, *args, **kw) -> DescriptionError:
@@ -33,68 +19,68 @@ def _raises(field: str, fn, *args, **kw) -> DescriptionError:
 
 
 def _var(name="x", **terms):
-    return Variable(name, (-1.0, 1.0), terms or {"N": Triangle(-2, -1, 0), "P": Triangle(0, 1, 2)})
+    return sf.Variable(name, (-1.0, 1.0), terms or {"N": sf.Triangle(-2, -1, 0), "P": sf.Triangle(0, 1, 2)})
 
 
 @pytest.mark.parametrize("make, field", [
-    (lambda: Gaussian(0.0, 0.0), "gaussian.sigma"),
-    (lambda: Gaussian(0.0, -1.0), "gaussian.sigma"),
-    (lambda: Gaussian(math.nan, 1.0), "gaussian.mean"),
-    (lambda: Gaussian(0.0, 1.0, scale="sigma"), "gaussian.scale"),
-    (lambda: Triangle(0.0, -1.0, 1.0), "triangle.b"),
-    (lambda: Triangle(0.0, 0.0, 1.0), "triangle.b"),
-    (lambda: Triangle(0.0, 1.0, 1.0), "triangle.c"),
-    (lambda: Triangle(0.0, 0.5, math.inf), "triangle.c"),
-    (lambda: Trapezoid(0.0, 1.0, 0.5, 2.0), "trapezoid.c"),
-    (lambda: Trapezoid(0.0, 0.0, 0.5, 2.0), "trapezoid.b"),
-    (lambda: Bell(0.0, 1.0, 0.0), "bell.a"),
-    (lambda: Bell(1.0, -2.0, 0.0), "bell.b"),
-    (lambda: Sigmoid(0.0, 1.0), "sigmoid.a"),
-    (lambda: LeftShoulder(1.0, 1.0), "left_shoulder.b"),
-    (lambda: RightShoulder(2.0, 1.0), "right_shoulder.b"),
+    (lambda: sf.Gaussian(0.0, 0.0), "gaussian.sigma"),
+    (lambda: sf.Gaussian(0.0, -1.0), "gaussian.sigma"),
+    (lambda: sf.Gaussian(math.nan, 1.0), "gaussian.mean"),
+    (lambda: sf.Gaussian(0.0, 1.0, scale="sigma"), "gaussian.scale"),
+    (lambda: sf.Triangle(0.0, -1.0, 1.0), "triangle.b"),
+    (lambda: sf.Triangle(0.0, 0.0, 1.0), "triangle.b"),
+    (lambda: sf.Triangle(0.0, 1.0, 1.0), "triangle.c"),
+    (lambda: sf.Triangle(0.0, 0.5, math.inf), "triangle.c"),
+    (lambda: sf.Trapezoid(0.0, 1.0, 0.5, 2.0), "trapezoid.c"),
+    (lambda: sf.Trapezoid(0.0, 0.0, 0.5, 2.0), "trapezoid.b"),
+    (lambda: sf.Bell(0.0, 1.0, 0.0), "bell.a"),
+    (lambda: sf.Bell(1.0, -2.0, 0.0), "bell.b"),
+    (lambda: sf.Sigmoid(0.0, 1.0), "sigmoid.a"),
+    (lambda: sf.LeftShoulder(1.0, 1.0), "left_shoulder.b"),
+    (lambda: sf.RightShoulder(2.0, 1.0), "right_shoulder.b"),
 ])
 def test_bad_membership_functions(make, field):
     _raises(field, make)
 
 
 def test_error_carries_the_value():
-    err = _raises("gaussian.sigma", Gaussian, 0.0, -0.5)
+    err = _raises("gaussian.sigma", sf.Gaussian, 0.0, -0.5)
     assert err.value == -0.5 and "-0.5" in str(err)
 
 
 def test_bad_fuzzy_systems():
     x = _var()
-    _raises("fuzzy_system[f].rules", FuzzySystem, "f", [x], [], {"Z": 0.0})
-    _raises("fuzzy_system[f].rules[0].when", FuzzySystem, "f", [x], [Rule(("Q",), 1.0)])
-    _raises("fuzzy_system[f].rules[1].then", FuzzySystem, "f", [x],
-            [Rule(("N",), "A"), Rule(("P",), "B")], {"A": 1.0})
-    _raises("fuzzy_system[f].rules[0].when", FuzzySystem, "f", [x], [Rule(("N", "P"), 1.0)])
-    _raises("fuzzy_system[f].outputs[A]", FuzzySystem, "f", [x], [Rule(("N",), "A")],
+    _raises("fuzzy_system[f].rules", sf.FuzzySystem, "f", [x], [], {"Z": 0.0})
+    _raises("fuzzy_system[f].rules[0].when", sf.FuzzySystem, "f", [x], [sf.Rule(("Q",), 1.0)])
+    _raises("fuzzy_system[f].rules[1].then", sf.FuzzySystem, "f", [x],
+            [sf.Rule(("N",), "A"), sf.Rule(("P",), "B")], {"A": 1.0})
+    _raises("fuzzy_system[f].rules[0].when", sf.FuzzySystem, "f", [x], [sf.Rule(("N", "P"), 1.0)])
+    _raises("fuzzy_system[f].outputs[A]", sf.FuzzySystem, "f", [x], [sf.Rule(("N",), "A")],
             {"A": math.nan})
-    _raises("fuzzy_system[f].tnorm", FuzzySystem, "f", [x], [Rule(("N",), 1.0)], tnorm="max")
-    _raises("fuzzy_system[f].no_fire", FuzzySystem, "f", [x], [Rule(("N",), 1.0)],
+    _raises("fuzzy_system[f].tnorm", sf.FuzzySystem, "f", [x], [sf.Rule(("N",), 1.0)], tnorm="max")
+    _raises("fuzzy_system[f].no_fire", sf.FuzzySystem, "f", [x], [sf.Rule(("N",), 1.0)],
             no_fire=math.inf)
-    _raises("variable[x].terms", Variable, "x", (0, 1), {})
-    _raises("variable[x].range", Variable, "x", (1, 0), {"A": Triangle(0, 1, 2)})
-    _raises("variable[x].terms[A]", Variable, "x", (0, 1), {"A": 3.0})
+    _raises("variable[x].terms", sf.Variable, "x", (0, 1), {})
+    _raises("variable[x].range", sf.Variable, "x", (1, 0), {"A": sf.Triangle(0, 1, 2)})
+    _raises("variable[x].terms[A]", sf.Variable, "x", (0, 1), {"A": 3.0})
 
 
 def test_grid_table_size_is_checked():
     x, y = _var("x"), _var("y")
     table = [["A", "B"], ["B"]]
-    _raises("fuzzy_system[g].rules.table", FuzzySystem, "g", [x, y], grid_rules(table),
+    _raises("fuzzy_system[g].rules.table", sf.FuzzySystem, "g", [x, y], sf.grid_rules(table),
             {"A": 1.0, "B": 2.0})
-    _raises("fuzzy_system[g].rules", FuzzySystem, "g", [x], grid_rules([["A"]]), {"A": 1.0})
-    ok = FuzzySystem("g", [x, y], grid_rules([["A", "B"], ["B", "A"]]), {"A": 1.0, "B": 2.0})
+    _raises("fuzzy_system[g].rules", sf.FuzzySystem, "g", [x], sf.grid_rules([["A"]]), {"A": 1.0})
+    ok = sf.FuzzySystem("g", [x, y], sf.grid_rules([["A", "B"], ["B", "A"]]), {"A": 1.0, "B": 2.0})
     assert ok.lower().antecedents == ((0, 0), (0, 1), (1, 0), (1, 1))
     assert ok.lower().consequents == (1.0, 2.0, 2.0, 1.0)
 
 
 def test_bad_controllers():
-    _raises("controller.sample_time", Controller, "c", 0.0)
-    _raises("controller.sample_time", Controller, "c", math.nan)
-    _raises("controller.name", Controller, "2c", 0.01)
-    c = Controller("c", 0.01)
+    _raises("controller.sample_time", sf.Controller, "c", 0.0)
+    _raises("controller.sample_time", sf.Controller, "c", math.nan)
+    _raises("controller.name", sf.Controller, "2c", 0.01)
+    c = sf.Controller("c", 0.01)
     x = c.input("x", range=(-1, 1))
     _raises("input.name", c.input, "x")
     _raises("input[y].start", c.input, "y", start=5.0, range=(-1, 1))
@@ -104,7 +90,7 @@ def test_bad_controllers():
     _raises("state[K2].bounds", c.state, "K2", 0.0, (0.0, math.inf))
     _raises("state[K3].initial", c.state, "K3", 2.0, (0.0, 1.0))
     _raises("update.state", c.update, "x", 1.0)
-    other = Controller("d", 0.01).input("z")
+    other = sf.Controller("d", 0.01).input("z")
     _raises("signal[s]", c.signal, "s", x + other)
     _raises("expression", lambda: x + math.nan)
     s = c.signal("s", x * 2.0)
@@ -112,11 +98,11 @@ def test_bad_controllers():
     c.output("s", s)
     _raises("output.name", c.output, "s", s)
     with pytest.raises(TypeError):
-        bool(sign(s) > 0)
+        bool(sf.sign(s) > 0)
 
 
 def test_controller_without_outputs_is_rejected_at_lowering():
-    c = Controller("c", 0.01)
+    c = sf.Controller("c", 0.01)
     c.input("x")
     _raises("controller[c].outputs", c.lower)
 

@@ -18,30 +18,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import load_example
+from conftest import compile_q16_with_gcc_and_clang, load_example
 
+import smfc_fmi as sf
 from smfc_fmi.backends.fixed import formats, fuzzy_system, q_raw
 from smfc_fmi.build import cffi_build
 from smfc_fmi.build.cc import compile_objects
 from smfc_fmi.build.cffi_build import build_controller, build_executable, build_fix_runtime, replay
 from smfc_fmi.codegen import render_controller, write_controller
-from smfc_fmi.describe import (
-    Bell,
-    Controller,
-    FuzzySystem,
-    Gaussian,
-    LeftShoulder,
-    RightShoulder,
-    Rule,
-    Sigmoid,
-    Trapezoid,
-    Triangle,
-    Variable,
-    cos,
-    exp,
-    sqrt,
-    tanh,
-)
 from smfc_fmi.plan import FLAG_NO_FIRE, FLAG_NONFINITE
 from smfc_fmi.reference import ReferenceController
 from smfc_fmi.reference.fuzzy import T1System, mf_eval
@@ -219,13 +203,13 @@ def test_exp_family_lsb(rt) -> None:
 
 
 # -- membership functions ---------------------------------------------------------------------------
-MFS = [Trapezoid(-1.0, 0.0, 0.5, 2.0), Triangle(-0.3, 0.1, 0.2), LeftShoulder(-1.0, 0.5),
-       RightShoulder(0.2, 1.7), Gaussian(0.3, 0.7), Gaussian(-1.0, 2.0, scale="sigma2"),
-       Gaussian(0.0, 0.05), Sigmoid(3.0, 0.1), Sigmoid(-0.5, -2.0)]
+MFS = [sf.Trapezoid(-1.0, 0.0, 0.5, 2.0), sf.Triangle(-0.3, 0.1, 0.2), sf.LeftShoulder(-1.0, 0.5),
+       sf.RightShoulder(0.2, 1.7), sf.Gaussian(0.3, 0.7), sf.Gaussian(-1.0, 2.0, scale="sigma2"),
+       sf.Gaussian(0.0, 0.05), sf.Sigmoid(3.0, 0.1), sf.Sigmoid(-0.5, -2.0)]
 
 
 def _qmf(rt, mf, fs_range=(-5.0, 5.0)):
-    fs = FuzzySystem("one", [Variable("x", fs_range, {"A": mf})], [Rule(("A",), 1.0)])
+    fs = sf.FuzzySystem("one", [sf.Variable("x", fs_range, {"A": mf})], [sf.Rule(("A",), 1.0)])
     q = fuzzy_system(fs.lower())
     inp = q["inputs"][0]
     m = inp["mfs"][0]
@@ -271,18 +255,8 @@ def test_mf_grades_lsb_and_tails(rt, mf) -> None:
 
 
 # -- log2, pow and the generalized bell ------------------------------------------------------------
-_POW_CDEF = """
-typedef int32_t smfc_q;
-typedef struct { int kind; smfc_q p[4]; uint8_t sh[2]; } smfc_mf_q;
-smfc_q smfc_mf_eval_q(const smfc_mf_q *mf, smfc_q x);
-smfc_q smfc_exp2n_q(uint64_t t);
-smfc_q smfc_logistic2_q(int64_t t);
-uint32_t smfc_recip31_q(uint32_t a);
-uint64_t smfc_log2u_q(uint32_t v);
-int64_t smfc_log2_q(smfc_q a, unsigned fa);
-int64_t smfc_mul_log2_q(int64_t l, uint32_t p, unsigned fp, int64_t lim);
-smfc_q smfc_pow_q(smfc_q a, unsigned fa, smfc_q p, unsigned fp, unsigned fr);
-"""
+_POW_CDEF = cffi_build.fix_cdef(tuple(f"smfc_{n}_q" for n in (
+    "exp2n", "logistic2", "recip31", "log2u", "log2", "mul_log2", "pow")))
 BELL_EXPONENTS = (1.0, 2.0, 4.0, 7.3, 20.0)  # 2b
 
 
@@ -361,9 +335,9 @@ def _bell_slope(ia: float, p: float) -> float:
 @pytest.mark.parametrize("p2b", BELL_EXPONENTS)
 @pytest.mark.parametrize("a,c", [(1.0, 0.0), (0.5, 0.3), (0.1234, -1.7), (3.0, 1.0)])
 def test_bell_grades_lsb(pw, p2b: float, a: float, c: float) -> None:
-    mf = Bell(a, p2b / 2.0, c)
+    mf = sf.Bell(a, p2b / 2.0, c)
     low = mf.lower()
-    fs = FuzzySystem("one", [Variable("x", (-5.0, 5.0), {"A": mf})], [Rule(("A",), 1.0)])
+    fs = sf.FuzzySystem("one", [sf.Variable("x", (-5.0, 5.0), {"A": mf})], [sf.Rule(("A",), 1.0)])
     m = fuzzy_system(fs.lower())["inputs"][0]
     fx = m["frac"]
     cmf = pw.ffi.new("smfc_mf_q *", {"kind": 4, "p": m["mfs"][0]["p"], "sh": m["mfs"][0]["sh"]})
@@ -388,14 +362,14 @@ def test_bell_grades_lsb(pw, p2b: float, a: float, c: float) -> None:
 
 
 def _bell_plan():
-    fs = FuzzySystem("b", [Variable("x", (-1.0, 1.0), {"N": Bell(0.4, 1.0, -0.5),
-                                                       "Z": Bell(0.25, 3.65, 0.0),
-                                                       "P": Bell(0.4, 10.0, 0.5)}),
-                           Variable("v", (-2.0, 2.0), {"L": Bell(1.0, 0.5, -1.0),
-                                                       "H": Bell(1.0, 2.0, 1.0)})],
-                     [Rule(("N", "L"), -1.0), Rule(("N", "H"), -0.5), Rule(("Z", None), 0.0),
-                      Rule(("P", "L"), 0.5), Rule(("P", "H"), 1.0)], no_fire=0.0)
-    c = Controller("qbell", 1e-3)
+    fs = sf.FuzzySystem("b", [sf.Variable("x", (-1.0, 1.0), {"N": sf.Bell(0.4, 1.0, -0.5),
+                                                       "Z": sf.Bell(0.25, 3.65, 0.0),
+                                                       "P": sf.Bell(0.4, 10.0, 0.5)}),
+                           sf.Variable("v", (-2.0, 2.0), {"L": sf.Bell(1.0, 0.5, -1.0),
+                                                       "H": sf.Bell(1.0, 2.0, 1.0)})],
+                     [sf.Rule(("N", "L"), -1.0), sf.Rule(("N", "H"), -0.5), sf.Rule(("Z", None), 0.0),
+                      sf.Rule(("P", "L"), 0.5), sf.Rule(("P", "H"), 1.0)], no_fire=0.0)
+    c = sf.Controller("qbell", 1e-3)
     x = c.input("x", 0.0, range=(-1.0, 1.0))
     v = c.input("v", 0.0, range=(-2.0, 2.0))
     c.output("y", c.signal("y", fs(x, v)))
@@ -435,19 +409,14 @@ def test_bell_controller_in_fixed_point(build_root: Path, tmp_path: Path) -> Non
     for far in ([1e9, -1e9], [math.inf, 3.0], [-50.0, 50.0]):  # beyond the ranges: saturate
         lim = [QMAX / 2.0 ** rep["inputs"][n]["frac"] for n in ("x", "v")]
         assert c.step(far) == c.step([max(-m, min(v, m)) for v, m in zip(far, lim)])
-    for cc in ("gcc", "clang"):
-        if shutil.which(cc) is None:
-            pytest.fail(f"{cc} not found")
-        d = tmp_path / cc
-        write_controller(plan, "q16.16", d)
-        compile_objects(sorted(d.glob("*.c")), d / "obj", include=[d], cc=cc)
+    compile_q16_with_gcc_and_clang(plan, tmp_path)
 
 
 def _gauss_plan():
-    fs = FuzzySystem("g", [Variable("x", (-1.0, 1.0), {"N": Gaussian(-0.5, 0.1),
-                                                       "P": Gaussian(0.5, 0.1)})],
-                     [Rule(("N",), -1.0), Rule(("P",), 1.0)], no_fire=0.25)
-    c = Controller("gtail", 1e-3)
+    fs = sf.FuzzySystem("g", [sf.Variable("x", (-1.0, 1.0), {"N": sf.Gaussian(-0.5, 0.1),
+                                                       "P": sf.Gaussian(0.5, 0.1)})],
+                     [sf.Rule(("N",), -1.0), sf.Rule(("P",), 1.0)], no_fire=0.25)
+    c = sf.Controller("gtail", 1e-3)
     x = c.input("x", 0.0, range=(-1.0, 1.0))
     c.output("y", c.signal("y", fs(x)))
     return c.lower()
@@ -549,12 +518,12 @@ def test_closed_loop_metrics_within_tolerance() -> None:
 
 # -- overflow and saturation under the sanitizers -------------------------------------------------
 def _overflow_plan():
-    c = Controller("ovf", 1e-3)
+    c = sf.Controller("ovf", 1e-3)
     x = c.input("x", 0.5, range=(-1.0, 1.0))
     z = c.input("z", 1.0, range=(-2.0, 2.0))
     c.output("big", c.signal("big", x * 1e6))            # beyond Q16.16: saturates
     c.output("q", c.signal("q", x / z))                   # guarded division
-    c.output("e", c.signal("e", exp(x * 20.0) + sqrt(z) + tanh(x) + cos(z)))
+    c.output("e", c.signal("e", sf.exp(x * 20.0) + sf.sqrt(z) + sf.tanh(x) + sf.cos(z)))
     return c.lower()
 
 

@@ -18,29 +18,15 @@ import shutil
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, load_example
+from conftest import ROOT, compile_q16_with_gcc_and_clang, load_example
 
+import smfc_fmi as sf
 from smfc_fmi import DescriptionError
 from smfc_fmi.backends.fixed import formats, it2_system, q_raw
 from smfc_fmi.build import cffi_build
 from smfc_fmi.build.cc import compile_objects
 from smfc_fmi.build.cffi_build import build_controller, build_executable, replay
 from smfc_fmi.codegen import render_controller, write_controller
-from smfc_fmi.describe import (
-    Bell,
-    Controller,
-    FuzzySystem,
-    IT2Elliptic,
-    IT2FuzzySystem,
-    IT2GaussianMean,
-    IT2GaussianSigma,
-    IT2TriangleCentre,
-    IT2TriangleWidth,
-    Linear,
-    Rule,
-    Triangle,
-    Variable,
-)
 from smfc_fmi.fuzzy import METHODS, type_reduce, wm_bounds
 from smfc_fmi.paths import runtime_dir
 from smfc_fmi.plan import FLAG_NO_FIRE
@@ -76,21 +62,11 @@ H_LSB = 4.0
 #: first-order TSK output (Q-format of the system) on quantized inputs
 TSK_LSB = 2.0
 
-_CDEF = """
-typedef int32_t smfc_q;
-""" + cffi_build.ENUMS_CDEF + """
-typedef struct { smfc_mf_kind kind; smfc_q p[4]; uint8_t sh[2]; } smfc_mf_q;
+_CDEF = (cffi_build.fix_cdef(()) + """
+typedef smfc_mf_q smfc_it2_mf_q;
 typedef struct { smfc_q x; smfc_q f_lo; smfc_q f_hi; uint32_t lam; } smfc_tr_slot_q;
-void smfc_it2_mf_eval_q(const smfc_mf_q *mf, smfc_q x, smfc_q *lo, smfc_q *hi);
-int smfc_tr_reduce_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
-                     const smfc_q *f_lo, const smfc_q *f_hi, size_t n, smfc_q q,
-                     smfc_q no_fire_l, smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l,
-                     smfc_q *y_r);
-int smfc_tr_wm_bounds_q(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
-                        const smfc_q *f_hi, size_t n, smfc_q no_fire_l, smfc_q no_fire_r,
-                        smfc_q bounds[4]);
-void smfc_normalise_q(const smfc_q *f, unsigned n, smfc_q *h);
-"""
+""" + cffi_build.prototypes("smfc_fzx_q.h", ["smfc_it2_mf_eval_q", "smfc_normalise_q"])
+         + cffi_build.prototypes("smfc_tr_q.h", ["smfc_tr_reduce_q", "smfc_tr_wm_bounds_q"]))
 _FILES = ("smfc_runtime.h", "smfc_enums.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h",
           "smfc_fuzzy_q.c", "smfc_tr_q.h", "smfc_tr_q.c", "smfc_fzx_q.h", "smfc_fzx_q.c")
 
@@ -108,13 +84,13 @@ def rt(root: Path):
 
 
 # -- interval type-2 membership functions ------------------------------------------------------
-IT2_MFS = [IT2GaussianMean(-0.1, 0.1, 0.3, scale="sigma2"), IT2GaussianMean(0.4, 0.9, 0.5),
-           IT2GaussianSigma(0.2, 0.3, 0.6), IT2TriangleWidth(0.1, 0.5, 1.0),
-           IT2TriangleCentre(-0.2, 0.3, 0.8)]
+IT2_MFS = [sf.IT2GaussianMean(-0.1, 0.1, 0.3, scale="sigma2"), sf.IT2GaussianMean(0.4, 0.9, 0.5),
+           sf.IT2GaussianSigma(0.2, 0.3, 0.6), sf.IT2TriangleWidth(0.1, 0.5, 1.0),
+           sf.IT2TriangleCentre(-0.2, 0.3, 0.8)]
 
 
 def _qit2(rt, mf):
-    fs = IT2FuzzySystem("one", [Variable("x", (-5.0, 5.0), {"A": mf})], [Rule(("A",), 1.0)])
+    fs = sf.IT2FuzzySystem("one", [sf.Variable("x", (-5.0, 5.0), {"A": mf})], [sf.Rule(("A",), 1.0)])
     q = it2_system(fs.lower())
     inp = q["inputs"][0]
     m = inp["mfs"][0]
@@ -176,7 +152,7 @@ def _ellip_bound(r: float, a: float) -> float:
 @pytest.mark.parametrize("a", ELLIP_EXPONENTS)
 @pytest.mark.parametrize("c,d", [(0.0, 1.0), (0.25, 0.5), (-1.0, 2.0), (0.3, 0.7)])
 def test_it2_elliptic_grades_lsb(rt, a: float, c: float, d: float) -> None:
-    mf = IT2Elliptic(c, d, max(a, 1.0), min(a, 1.0))  # a1 >= 1 (upper), a2 <= 1 (lower)
+    mf = sf.IT2Elliptic(c, d, max(a, 1.0), min(a, 1.0))  # a1 >= 1 (upper), a2 <= 1 (lower)
     cmf, fx = _qit2(rt, mf)
     cq, dq = cmf.p[0] / 2.0**fx, cmf.p[1] / 2.0**fx  # on the grid
     a1, a2 = mf.a1, mf.a2
@@ -206,31 +182,31 @@ def test_it2_elliptic_grades_lsb(rt, a: float, c: float, d: float) -> None:
 
 def test_bell_and_elliptic_render_in_fixed_point() -> None:
     """Bell (type-1 and inside an IT2 system) and it2_ellip are no longer refused."""
-    for mf, what in ((IT2Elliptic(0.0, 1.0, 2.0, 0.5), "SMFC_MF_IT2_ELLIP"),
-                     (Bell(0.5, 2.0, 0.0), "SMFC_MF_BELL")):
-        fs = IT2FuzzySystem("e", [Variable("x", (-1.0, 1.0), {"A": mf})], [Rule(("A",), 1.0)])
-        c = Controller("pw", 0.01)
+    for mf, what in ((sf.IT2Elliptic(0.0, 1.0, 2.0, 0.5), "SMFC_MF_IT2_ELLIP"),
+                     (sf.Bell(0.5, 2.0, 0.0), "SMFC_MF_BELL")):
+        fs = sf.IT2FuzzySystem("e", [sf.Variable("x", (-1.0, 1.0), {"A": mf})], [sf.Rule(("A",), 1.0)])
+        c = sf.Controller("pw", 0.01)
         c.output("y", c.signal("y", fs(c.input("x"))))
         assert what in render_controller(c.lower(), "q16.16")["pw.c"]
     with pytest.raises(DescriptionError, match="half-width"):  # narrower than the input LSB
-        fs = IT2FuzzySystem("e", [Variable("x", (-1.0, 1.0), {"A": IT2Elliptic(0.0, 1e-12, 2.0,
+        fs = sf.IT2FuzzySystem("e", [sf.Variable("x", (-1.0, 1.0), {"A": sf.IT2Elliptic(0.0, 1e-12, 2.0,
                                                                                0.5)})],
-                            [Rule(("A",), 1.0)])
-        c = Controller("pw", 0.01)
+                            [sf.Rule(("A",), 1.0)])
+        c = sf.Controller("pw", 0.01)
         c.output("y", c.signal("y", fs(c.input("x"))))
         render_controller(c.lower(), "q16.16")
 
 
 def _ellip_plan():
     """Two inputs, elliptic MFs with a in ELLIP_EXPONENTS (centres and half-widths on the grid)."""
-    mfs_x = {"N": IT2Elliptic(-0.5, 0.75, 3.5, 0.3), "Z": IT2Elliptic(0.0, 0.5, 2.0, 0.5),
-             "P": IT2Elliptic(0.5, 0.75, 1.0, 1.0)}
-    mfs_v = {"L": IT2Elliptic(-1.0, 1.5, 2.0, 0.5), "H": IT2Elliptic(1.0, 1.5, 3.5, 0.3)}
-    fs = IT2FuzzySystem("el", [Variable("x", (-1.0, 1.0), mfs_x), Variable("v", (-2.0, 2.0), mfs_v)],
-                        [Rule(("N", "L"), (-1.0, -0.8)), Rule(("N", "H"), -0.5),
-                         Rule(("Z", None), (-0.1, 0.1)), Rule(("P", "L"), 0.5),
-                         Rule(("P", "H"), (0.8, 1.0))], reducer="km", no_fire=0.0)
-    c = Controller("qellip", 1e-3)
+    mfs_x = {"N": sf.IT2Elliptic(-0.5, 0.75, 3.5, 0.3), "Z": sf.IT2Elliptic(0.0, 0.5, 2.0, 0.5),
+             "P": sf.IT2Elliptic(0.5, 0.75, 1.0, 1.0)}
+    mfs_v = {"L": sf.IT2Elliptic(-1.0, 1.5, 2.0, 0.5), "H": sf.IT2Elliptic(1.0, 1.5, 3.5, 0.3)}
+    fs = sf.IT2FuzzySystem("el", [sf.Variable("x", (-1.0, 1.0), mfs_x), sf.Variable("v", (-2.0, 2.0), mfs_v)],
+                        [sf.Rule(("N", "L"), (-1.0, -0.8)), sf.Rule(("N", "H"), -0.5),
+                         sf.Rule(("Z", None), (-0.1, 0.1)), sf.Rule(("P", "L"), 0.5),
+                         sf.Rule(("P", "H"), (0.8, 1.0))], reducer="km", no_fire=0.0)
+    c = sf.Controller("qellip", 1e-3)
     x = c.input("x", 0.0, range=(-1.0, 1.0))
     v = c.input("v", 0.0, range=(-2.0, 2.0))
     c.output("y", c.signal("y", fs(x, v)))
@@ -260,12 +236,7 @@ def test_elliptic_controller_in_fixed_point(root: Path, tmp_path: Path) -> None:
     lim = [QMAX / 2.0 ** rep["inputs"][n]["frac"] for n in ("x", "v")]
     for far in ([1e9, -1e9], [math.inf, 3.0], [-50.0, 50.0]):
         assert c.step(far) == c.step([max(-m, min(v, m)) for v, m in zip(far, lim)])
-    for cc in ("gcc", "clang"):
-        if shutil.which(cc) is None:
-            pytest.fail(f"{cc} not found")
-        d = tmp_path / cc
-        write_controller(plan, "q16.16", d)
-        compile_objects(sorted(d.glob("*.c")), d / "obj", include=[d], cc=cc)
+    compile_q16_with_gcc_and_clang(plan, tmp_path)
 
 
 def test_bell_and_elliptic_cross_compile_for_cortex_m3(tmp_path: Path) -> None:
@@ -407,9 +378,9 @@ def test_normalised_firings(rt) -> None:
 
 
 # -- systems in controllers -----------------------------------------------------------------------
-def _bank(n: int, span: float = 1.0) -> Controller:
+def _bank(n: int, span: float = 1.0) -> sf.Controller:
     """One stateless controller with one IT2 system per reducer, y, y_l and y_r of each."""
-    c = Controller(f"qit2_bank{n}", 0.01)
+    c = sf.Controller(f"qit2_bank{n}", 0.01)
     a, b = c.input("a", range=(-span, span)), c.input("b", range=(-span, span))
     for m in METHODS:
         fs = EX.switching_system(m, EX.TABLE_4_4 if n == 5 else TABLE_3, n, name=f"fz_{m}")
@@ -492,16 +463,16 @@ def test_far_tails_and_beyond_the_ranges(root: Path) -> None:
 
 def _extras_plan():
     fs = EX.switching_system("km", TABLE_3, 3, name="fel")
-    c = Controller("qfel", 0.015)
+    c = sf.Controller("qfel", 0.015)
     e, de = c.input("e", range=(-1.0, 1.0)), c.input("de", range=(-1.0, 1.0))
     for i in range(9):
         c.output(f"hl{i}", c.signal(f"hl{i}", fs.firing_lo(i, e, de)))
         c.output(f"hh{i}", c.signal(f"hh{i}", fs.firing_hi(i, e, de)))
     c.output("y_l", c.signal("yl", fs.interval_left(e, de)))
     c.output("y_r", c.signal("yr", fs.interval_right(e, de)))
-    x = Variable("x", (-1, 1), {"N": Triangle(-2, -1, 1), "P": Triangle(-1, 1, 2)})
-    tsk = FuzzySystem("tsk", [x, Variable("z", (-2, 2), {"A": Triangle(-3, 0, 3)})],
-                      [Rule(("N", "A"), Linear(1.0, -2.0, 0.5)), Rule(("P", "A"), "flat")],
+    x = sf.Variable("x", (-1, 1), {"N": sf.Triangle(-2, -1, 1), "P": sf.Triangle(-1, 1, 2)})
+    tsk = sf.FuzzySystem("tsk", [x, sf.Variable("z", (-2, 2), {"A": sf.Triangle(-3, 0, 3)})],
+                      [sf.Rule(("N", "A"), sf.Linear(1.0, -2.0, 0.5)), sf.Rule(("P", "A"), "flat")],
                       {"flat": 0.5})
     c.output("tsk", c.signal("tsk", tsk(e, de * 2.0)))
     c.output("h0", c.signal("h0", tsk.firing(0, e, de * 2.0)))

@@ -9,24 +9,9 @@ from pathlib import Path
 import pytest
 from conftest import ROOT, load_example
 
+import smfc_fmi as sf
 from smfc_fmi import DescriptionError
 from smfc_fmi.build.cffi_build import build_controller
-from smfc_fmi.describe import (
-    Controller,
-    FuzzySystem,
-    Gaussian,
-    IT2Elliptic,
-    IT2FuzzySystem,
-    IT2GaussianMean,
-    IT2GaussianSigma,
-    IT2TriangleCentre,
-    IT2TriangleWidth,
-    Linear,
-    Rule,
-    Triangle,
-    Variable,
-    grid_rules,
-)
 from smfc_fmi.fuzzy import METHODS
 from smfc_fmi.plan import FLAG_NO_FIRE
 from smfc_fmi.reference import ReferenceController
@@ -38,9 +23,9 @@ TABLE_3 = [["PB", "PS", "NS"], ["PS", "Z", "NS"], ["PS", "NS", "NB"]]
 GRID = (-50.0, -3.5, -1.2, -1.0, -0.55, -0.5, -0.3, 0.0, 0.07, 0.5, 1.0, 1.3, 3.5, 50.0)
 
 
-def _bank(n: int) -> Controller:
+def _bank(n: int) -> sf.Controller:
     """One stateless controller with one IT2 system per type reducer, all on (a, b)."""
-    c = Controller(f"it2_bank{n}", 0.01)
+    c = sf.Controller(f"it2_bank{n}", 0.01)
     a, b = c.input("a"), c.input("b")
     table = EX.TABLE_4_4 if n == 5 else TABLE_3
     for m in METHODS:
@@ -109,7 +94,7 @@ def test_table_4_4_polarity(bank):
 def test_normalised_firings_and_interval_ends():
     """u_n = q sum(theta h_lo) + (1 - q) sum(theta h_hi) (6.204) from exposed firings."""
     fs = EX.switching_system("km", TABLE_3, 3, name="fel")
-    c = Controller("fel", 0.015)
+    c = sf.Controller("fel", 0.015)
     e, de = c.input("e"), c.input("de")
     hl = [c.signal(f"hl{i}", fs.firing_lo(i, e, de)) for i in range(9)]
     hh = [c.signal(f"hh{i}", fs.firing_hi(i, e, de)) for i in range(9)]
@@ -131,10 +116,10 @@ def test_normalised_firings_and_interval_ends():
 
 
 def test_first_order_tsk_and_type1_firings():
-    x = Variable("x", (-1, 1), {"N": Triangle(-2, -1, 1), "P": Triangle(-1, 1, 2)})
-    fs = FuzzySystem("tsk", [x], [Rule(("N",), Linear(1.0, -2.0)), Rule(("P",), "flat")],
+    x = sf.Variable("x", (-1, 1), {"N": sf.Triangle(-2, -1, 1), "P": sf.Triangle(-1, 1, 2)})
+    fs = sf.FuzzySystem("tsk", [x], [sf.Rule(("N",), sf.Linear(1.0, -2.0)), sf.Rule(("P",), "flat")],
                      {"flat": 0.5})
-    c = Controller("tsk1", 0.01)
+    c = sf.Controller("tsk1", 0.01)
     a = c.input("a")
     c.output("y", c.signal("y", fs(a)))
     c.output("h0", c.signal("h0", fs.firing(0, a)))
@@ -151,13 +136,13 @@ def test_first_order_tsk_and_type1_firings():
 
 
 @pytest.mark.parametrize("mf, x, lo, hi", [
-    (IT2GaussianMean(-0.1, 0.1, 0.5), 0.0, math.exp(-0.01 / 0.5), 1.0),
-    (IT2GaussianMean(-0.1, 0.1, 0.5), 1.1, math.exp(-1.44 / 0.5), math.exp(-1.0 / 0.5)),
-    (IT2GaussianSigma(0.0, 0.5, 1.0), 1.0, math.exp(-2.0), math.exp(-0.5)),
-    (IT2TriangleWidth(0.0, 0.5, 1.0), 0.25, 0.5, 0.75),
-    (IT2TriangleCentre(-0.1, 0.1, 1.0), 0.6, 0.3, 0.5),
-    (IT2Elliptic(0.0, 1.0, 2.0, 0.5), 0.5, (1 - math.sqrt(0.5)) ** 2, math.sqrt(0.75)),
-    (Gaussian(0.0, 1.0), 1.0, math.exp(-0.5), math.exp(-0.5)),
+    (sf.IT2GaussianMean(-0.1, 0.1, 0.5), 0.0, math.exp(-0.01 / 0.5), 1.0),
+    (sf.IT2GaussianMean(-0.1, 0.1, 0.5), 1.1, math.exp(-1.44 / 0.5), math.exp(-1.0 / 0.5)),
+    (sf.IT2GaussianSigma(0.0, 0.5, 1.0), 1.0, math.exp(-2.0), math.exp(-0.5)),
+    (sf.IT2TriangleWidth(0.0, 0.5, 1.0), 0.25, 0.5, 0.75),
+    (sf.IT2TriangleCentre(-0.1, 0.1, 1.0), 0.6, 0.3, 0.5),
+    (sf.IT2Elliptic(0.0, 1.0, 2.0, 0.5), 0.5, (1 - math.sqrt(0.5)) ** 2, math.sqrt(0.75)),
+    (sf.Gaussian(0.0, 1.0), 1.0, math.exp(-0.5), math.exp(-0.5)),
 ])
 def test_interval_membership_functions(mf, x, lo, hi):
     spec = mf.lower()
@@ -167,21 +152,21 @@ def test_interval_membership_functions(mf, x, lo, hi):
 
 
 @pytest.mark.parametrize("make, field", [
-    (lambda: IT2GaussianMean(0.2, 0.1, 0.5), "it2_gaussian_mean.m2"),
-    (lambda: IT2GaussianMean(0.0, 0.1, 0.0), "it2_gaussian_mean.sigma"),
-    (lambda: IT2GaussianSigma(0.0, 1.0, 0.5), "it2_gaussian_sigma.sigma2"),
-    (lambda: IT2TriangleWidth(0.0, -1.0, 0.5), "it2_triangle_width.d1"),
-    (lambda: IT2Elliptic(0.0, 1.0, 0.5, 0.5), "it2_elliptic.a1"),
-    (lambda: IT2Elliptic(0.0, 1.0, 2.0, 1.5), "it2_elliptic.a2"),
+    (lambda: sf.IT2GaussianMean(0.2, 0.1, 0.5), "it2_gaussian_mean.m2"),
+    (lambda: sf.IT2GaussianMean(0.0, 0.1, 0.0), "it2_gaussian_mean.sigma"),
+    (lambda: sf.IT2GaussianSigma(0.0, 1.0, 0.5), "it2_gaussian_sigma.sigma2"),
+    (lambda: sf.IT2TriangleWidth(0.0, -1.0, 0.5), "it2_triangle_width.d1"),
+    (lambda: sf.IT2Elliptic(0.0, 1.0, 0.5, 0.5), "it2_elliptic.a1"),
+    (lambda: sf.IT2Elliptic(0.0, 1.0, 2.0, 1.5), "it2_elliptic.a2"),
     (lambda: EX.switching_system("kmx"), "fuzzy_system[fz].reducer"),
-    (lambda: IT2FuzzySystem("f", [EX.it2_variable("a", 3)], [Rule(("N",), (1.0, 0.0))]),
+    (lambda: sf.IT2FuzzySystem("f", [EX.it2_variable("a", 3)], [sf.Rule(("N",), (1.0, 0.0))]),
      "fuzzy_system[f].rules[0].then"),
-    (lambda: IT2FuzzySystem("f", [EX.it2_variable("a", 3)], [Rule(("N",), 0.0)], q=2.0),
+    (lambda: sf.IT2FuzzySystem("f", [EX.it2_variable("a", 3)], [sf.Rule(("N",), 0.0)], q=2.0),
      "fuzzy_system[f].q"),
-    (lambda: FuzzySystem("f", [EX.it2_variable("a", 3)], [Rule(("N",), 0.0)]),
+    (lambda: sf.FuzzySystem("f", [EX.it2_variable("a", 3)], [sf.Rule(("N",), 0.0)]),
      "fuzzy_system[f].inputs[a].terms[N]"),
-    (lambda: FuzzySystem("f", [Variable("a", (0, 1), {"A": Triangle(0, 1, 2)})],
-                         grid_rules([["A"]])), "fuzzy_system[f].rules"),
+    (lambda: sf.FuzzySystem("f", [sf.Variable("a", (0, 1), {"A": sf.Triangle(0, 1, 2)})],
+                         sf.grid_rules([["A"]])), "fuzzy_system[f].rules"),
 ])
 def test_it2_description_errors(make, field):
     with pytest.raises(DescriptionError) as info:

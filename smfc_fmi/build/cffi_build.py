@@ -14,6 +14,7 @@ import hashlib
 import importlib.util
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -253,41 +254,34 @@ def build_runtime(numeric: str = "float64", cc: str | None = None,
                                 ["smfc_fuzzy.h"], cc, build_root)
 
 
-_FIX_CDEF = """
-typedef int32_t smfc_q;
-smfc_q smfc_narrow_q(int64_t v);
-int64_t smfc_round_shr_q(int64_t v, unsigned s);
-smfc_q smfc_rescale_q(int64_t v, int sh);
-smfc_q smfc_add_q(smfc_q a, unsigned la, smfc_q b, unsigned lb, int sh);
-smfc_q smfc_sub_q(smfc_q a, unsigned la, smfc_q b, unsigned lb, int sh);
-smfc_q smfc_mul_q(smfc_q a, smfc_q b, int sh);
-smfc_q smfc_neg_q(smfc_q a);
-smfc_q smfc_abs_q(smfc_q a);
-smfc_q smfc_cvt_q(smfc_q a, int sh);
-smfc_q smfc_sign_q(smfc_q a, smfc_q one);
-smfc_q smfc_sat_q(smfc_q a, smfc_q one_a, int sh);
-smfc_q smfc_min_q(smfc_q a, unsigned la, smfc_q b, unsigned lb, int sh);
-smfc_q smfc_max_q(smfc_q a, unsigned la, smfc_q b, unsigned lb, int sh);
-smfc_q smfc_clip_q(smfc_q x, unsigned lx, smfc_q lo, unsigned llo, smfc_q hi, unsigned lhi,
-                   int sh);
-smfc_q smfc_div_q(smfc_q a, smfc_q b, int k);
-smfc_q smfc_exp2n_q(uint64_t t);
-smfc_q smfc_logistic2_q(int64_t t);
-smfc_q smfc_sin_q(smfc_q a, unsigned fa);
-smfc_q smfc_cos_q(smfc_q a, unsigned fa);
-smfc_q smfc_exp_q(smfc_q a, unsigned fa, unsigned fr);
-smfc_q smfc_tanh_q(smfc_q a, unsigned fa);
-smfc_q smfc_sqrt_q(smfc_q a, unsigned fa, unsigned fr);
-""" + ENUMS_CDEF + """
-typedef struct { smfc_mf_kind kind; smfc_q p[4]; uint8_t sh[2]; } smfc_mf_q;
-smfc_q smfc_mf_eval_q(const smfc_mf_q *mf, smfc_q x);
-float smfc_exp_f32(float x);
-float smfc_sin_f32(float x);
-float smfc_cos_f32(float x);
-float smfc_tanh_f32(float x);
-float smfc_sqrt_f32(float x);
-float smfc_pow_f32(float x, float y);
-"""
+def prototypes(header: str, names: Sequence[str]) -> str:
+    """The C prototypes ``type name(params);`` of the functions ``names`` as the runtime header
+    ``header`` declares or defines them (``static inline``/``SMFC_INLINE`` dropped), for a cdef:
+    a signature is written once, in its header."""
+    text = (runtime_dir() / header).read_text(encoding="utf-8")
+    out = []
+    for name in names:
+        m = re.search(rf"^(?:SMFC_INLINE\s+|static\s+inline\s+)?([A-Za-z_][\w \t*]*?)\s*\b{name}"
+                      rf"\s*\(([^)]*)\)", text, re.M)
+        if m is None:
+            raise BuildError(f"{header} declares no function {name}")
+        out.append(f"{m.group(1).strip()} {name}({' '.join(m.group(2).split())});\n")
+    return "".join(out)
+
+
+#: the fixed-point arithmetic of smfc_fix.h, the Q16.16 MF grade and the float32 smfc_math.h
+_FIX_FUNCTIONS = tuple(f"smfc_{n}_q" for n in (
+    "narrow", "round_shr", "rescale", "add", "sub", "mul", "neg", "abs", "cvt", "sign", "sat",
+    "min", "max", "clip", "div", "exp2n", "logistic2", "sin", "cos", "exp", "tanh", "sqrt"))
+_F32_FUNCTIONS = tuple(f"smfc_{n}_f32" for n in ("exp", "sin", "cos", "tanh", "sqrt", "pow"))
+_MF_Q_CDEF = "typedef struct { smfc_mf_kind kind; smfc_q p[4]; uint8_t sh[2]; } smfc_mf_q;\n"
+
+
+def fix_cdef(functions: Sequence[str] = _FIX_FUNCTIONS) -> str:
+    """``smfc_q``, the enumerations, ``smfc_mf_q``, ``smfc_mf_eval_q`` and ``functions`` of
+    smfc_fix.h for a cdef."""
+    return ("typedef int32_t smfc_q;\n" + prototypes("smfc_fix.h", functions) + ENUMS_CDEF
+            + _MF_Q_CDEF + prototypes("smfc_fuzzy_q.h", ["smfc_mf_eval_q"]))
 
 
 def build_fix_runtime(cc: str | None = None, build_root: str | Path | None = None) -> Any:
@@ -295,7 +289,8 @@ def build_fix_runtime(cc: str | None = None, build_root: str | Path | None = Non
     as one cffi module, for the per-block accuracy tests."""
     names = ("smfc_runtime.h", "smfc_enums.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h",
              "smfc_fuzzy_q.c", "smfc_math.h")
-    return build_runtime_module("fix", "q16.16", names, _FIX_CDEF,
+    return build_runtime_module("fix", "q16.16", names,
+                                fix_cdef() + prototypes("smfc_math.h", _F32_FUNCTIONS),
                                 ["smfc_fuzzy_q.h", "smfc_math.h"], cc, build_root)
 
 

@@ -274,6 +274,17 @@ def _ekm_k0_right(n: int) -> int:
     return n - (20 * n + 17) // 34
 
 
+def _sorted_lower_sums(x: list[float], fl: list[float], fh: list[float]
+                       ) -> tuple[list[float], list[float], list[float], float, float]:
+    """x, f_lo, f_hi sorted on x, with a = sum(x f_lo) and b = sum(f_lo), summed from the
+    smallest x up: the start of the IASC-type scans."""
+    xs, fls, fhs = _sorted3(x, fl, fh)
+    a = b = 0.0
+    for j in range(len(xs)):
+        a += xs[j] * fls[j]
+        b += fls[j]
+    return xs, fls, fhs, a, b
+
 def _iasc_left(x: list[float], fl: list[float], fh: list[float]) -> float:
     """IASC (Duran et al. 2008): a = sum(x f_lo), b = sum(f_lo); add dw from the smallest x up
     and stop when a/b would increase.
@@ -283,12 +294,8 @@ def _iasc_left(x: list[float], fl: list[float], fh: list[float]) -> float:
     rule's dw is below their rounding, which stops the scan early. The book's start y = x_N is
     an upper bound only; the first defined a/b is taken as is.
     """
-    xs, fls, fhs = _sorted3(x, fl, fh)
+    xs, fls, fhs, a, b = _sorted_lower_sums(x, fl, fh)
     n = len(xs)
-    a = b = 0.0
-    for j in range(n):
-        a += xs[j] * fls[j]
-        b += fls[j]
     y = xs[n - 1]
     have = False
     for j in range(n):
@@ -305,12 +312,8 @@ def _iasc_left(x: list[float], fl: list[float], fh: list[float]) -> float:
 
 def _eiasc_left(x: list[float], fl: list[float], fh: list[float]) -> float:
     """EIASC (Wu & Nie 2011; 3.3.3.11): as IASC, stopping once a/b <= the next x."""
-    xs, fls, fhs = _sorted3(x, fl, fh)
+    xs, fls, fhs, a, b = _sorted_lower_sums(x, fl, fh)
     n = len(xs)
-    a = b = 0.0
-    for j in range(n):
-        a += xs[j] * fls[j]
-        b += fls[j]
     y = xs[n - 1]
     for j in range(n):
         dw = fhs[j] - fls[j]
