@@ -111,33 +111,30 @@ static inline smfc_real smfc_min_f(smfc_real a, smfc_real b) { return a < b ? a 
 
 static inline smfc_real smfc_max_f(smfc_real a, smfc_real b) { return a > b ? a : b; }
 
-/* math wrappers: the single place that maps to the C library (or a target's own code) */
+/* math wrappers: the single place that maps to the C library (or a target's own code).
+ * float32: the generated code's own functions (smfc_math.h), never libm: newlib and glibc
+ * differ in the last bit, and a float32 build must give the same bits on host and target */
 #if defined(SMFC_NUMERIC_FLOAT64)
+#define SMFC_MATH_FN(f) f
 static inline smfc_real smfc_abs_f(smfc_real x) { return fabs(x); }
-static inline smfc_real smfc_sin_f(smfc_real x) { return sin(x); }
-static inline smfc_real smfc_cos_f(smfc_real x) { return cos(x); }
-static inline smfc_real smfc_exp_f(smfc_real x) { return exp(x); }
-static inline smfc_real smfc_tanh_f(smfc_real x) { return tanh(x); }
-static inline smfc_real smfc_sqrt_f(smfc_real x) { return sqrt(x); }
-static inline smfc_real smfc_pow_f(smfc_real x, smfc_real y) { return pow(x, y); }
 /* 1 if x is neither NaN nor infinite (type-generic C99 isfinite) */
 static inline int smfc_isfinite_f(smfc_real x) { return isfinite(x) ? 1 : 0; }
 #else
-/* float32: the generated code's own functions (smfc_math.h), never libm: newlib and glibc
- * differ in the last bit, and a float32 build must give the same bits on host and target */
+#define SMFC_MATH_FN(f) smfc_##f##_f32
 static inline smfc_real smfc_abs_f(smfc_real x)
 {
     return smfc_from_bits_f32(smfc_bits_f32(x) & 0x7FFFFFFFu);
 }
-static inline smfc_real smfc_sin_f(smfc_real x) { return smfc_sin_f32(x); }
-static inline smfc_real smfc_cos_f(smfc_real x) { return smfc_cos_f32(x); }
-static inline smfc_real smfc_exp_f(smfc_real x) { return smfc_exp_f32(x); }
-static inline smfc_real smfc_tanh_f(smfc_real x) { return smfc_tanh_f32(x); }
-static inline smfc_real smfc_sqrt_f(smfc_real x) { return smfc_sqrt_f32(x); }
-static inline smfc_real smfc_pow_f(smfc_real x, smfc_real y) { return smfc_pow_f32(x, y); }
 /* 1 if x is neither NaN nor infinite (bit test: no libm helper on the target) */
 static inline int smfc_isfinite_f(smfc_real x) { return smfc_isfinite_f32(x); }
 #endif
+static inline smfc_real smfc_sin_f(smfc_real x) { return SMFC_MATH_FN(sin)(x); }
+static inline smfc_real smfc_cos_f(smfc_real x) { return SMFC_MATH_FN(cos)(x); }
+static inline smfc_real smfc_exp_f(smfc_real x) { return SMFC_MATH_FN(exp)(x); }
+static inline smfc_real smfc_tanh_f(smfc_real x) { return SMFC_MATH_FN(tanh)(x); }
+static inline smfc_real smfc_sqrt_f(smfc_real x) { return SMFC_MATH_FN(sqrt)(x); }
+static inline smfc_real smfc_pow_f(smfc_real x, smfc_real y) { return SMFC_MATH_FN(pow)(x, y); }
+#undef SMFC_MATH_FN
 #endif /* !SMFC_NUMERIC_FIXED */
 
 #ifdef __cplusplus

@@ -31,11 +31,13 @@
 #include "smfc_fmu_config.h"
 typedef fmi2Component Inst;
 typedef fmi2FMUstate State;
+#define FMI_(f) fmi2##f /* an FMI function of the same name and arguments in both versions */
 #elif HARNESS_FMI == 3
 #include "fmi3Functions.h"
 #include "smfc_fmu_config.h"
 typedef fmi3Instance Inst;
 typedef fmi3FMUState State;
+#define FMI_(f) fmi3##f
 #else
 #error "define HARNESS_FMI as 2 or 3"
 #endif
@@ -471,25 +473,12 @@ int main(void)
                 printf("enter %d\n", (int)fmi3EnterInitializationMode(c, 0, 0.0, now[s], 0, 0.0));
 #endif
             } else if (strcmp(cmd, "exit") == 0) {
-#if HARNESS_FMI == 2
-                printf("exit %d\n", (int)fmi2ExitInitializationMode(c));
-#else
-                printf("exit %d\n", (int)fmi3ExitInitializationMode(c));
-#endif
+                printf("exit %d\n", (int)FMI_(ExitInitializationMode)(c));
             } else if (strcmp(cmd, "term") == 0) {
-#if HARNESS_FMI == 2
-                printf("term %d\n", (int)fmi2Terminate(c));
-#else
-                printf("term %d\n", (int)fmi3Terminate(c));
-#endif
+                printf("term %d\n", (int)FMI_(Terminate)(c));
             } else if (strcmp(cmd, "reset") == 0) {
-#if HARNESS_FMI == 2
                 now[s] = 0.0;
-                printf("reset %d\n", (int)fmi2Reset(c));
-#else
-                now[s] = 0.0;
-                printf("reset %d\n", (int)fmi3Reset(c));
-#endif
+                printf("reset %d\n", (int)FMI_(Reset)(c));
             } else if (strcmp(cmd, "log") == 0) {
                 int on = atoi(tok());
                 size_t n = (size_t)atoi(tok()), i;
