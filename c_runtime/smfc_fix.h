@@ -160,6 +160,21 @@ SMFC_INLINE smfc_q smfc_clip_q(smfc_q x, unsigned lx, smfc_q lo, unsigned llo, s
 /* 1 when a is at a saturation limit (the fixed-point analogue of a non-finite float) */
 SMFC_INLINE int smfc_saturated_q(smfc_q a) { return (a == SMFC_Q_MAX || a == SMFC_Q_MIN) ? 1 : 0; }
 
+/* num / den rounded to nearest, ties away from zero, den > 0, |result| < 2^31 */
+SMFC_INLINE smfc_q smfc_ratio_q(int64_t num, int64_t den)
+{
+    const uint64_t un = num < 0 ? (uint64_t)(-num) : (uint64_t)num;
+    const uint64_t ud = (uint64_t)den;
+    uint64_t q = un / ud;
+    if (2u * (un % ud) >= ud) {
+        ++q;
+    }
+    if (q > (uint64_t)INT32_MAX) {
+        q = (uint64_t)INT32_MAX;
+    }
+    return num < 0 ? -(smfc_q)q : (smfc_q)q;
+}
+
 /* ---- smfc_fix.c ---- */
 
 /* a (fa) / b (fb) -> fr with k = fr + fb - fa, -30 <= k <= 60 (see the rules above) */

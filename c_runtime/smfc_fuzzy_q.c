@@ -169,21 +169,6 @@ static smfc_q firing(const signed char *ante, unsigned n_inputs, const unsigned 
     return (smfc_q)f;
 }
 
-/* num / den rounded to nearest, ties away from zero, den > 0, |result| < 2^31 */
-static smfc_q ratio(int64_t num, int64_t den)
-{
-    const uint64_t un = num < 0 ? (uint64_t)(-num) : (uint64_t)num;
-    const uint64_t ud = (uint64_t)den;
-    uint64_t q = un / ud;
-    if (2u * (un % ud) >= ud) {
-        ++q;
-    }
-    if (q > (uint64_t)INT32_MAX) {
-        q = (uint64_t)INT32_MAX;
-    }
-    return num < 0 ? -(smfc_q)q : (smfc_q)q;
-}
-
 unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const smfc_q *x,
                        smfc_q *f, smfc_q *y)
 {
@@ -236,6 +221,6 @@ unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const 
         *y = fs->no_fire;
         return SMFC_FLAG_NO_FIRE;
     }
-    *y = ratio(num, den);
+    *y = smfc_ratio_q(num, den);
     return 0u;
 }

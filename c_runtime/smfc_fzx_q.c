@@ -6,21 +6,6 @@
 #endif
 #include "smfc_fzx_q.h"
 
-/* num / den rounded to nearest, ties away from zero, den > 0, |result| < 2^31 */
-static smfc_q ratio(int64_t num, int64_t den)
-{
-    const uint64_t un = num < 0 ? (uint64_t)(-num) : (uint64_t)num;
-    const uint64_t ud = (uint64_t)den;
-    uint64_t q = un / ud;
-    if (2u * (un % ud) >= ud) {
-        ++q;
-    }
-    if (q > (uint64_t)INT32_MAX) {
-        q = (uint64_t)INT32_MAX;
-    }
-    return num < 0 ? -(smfc_q)q : (smfc_q)q;
-}
-
 void smfc_normalise_q(const smfc_q *f, unsigned n, smfc_q *h)
 {
     int64_t total = 0;
@@ -29,7 +14,7 @@ void smfc_normalise_q(const smfc_q *f, unsigned n, smfc_q *h)
         total += f[i];
     }
     for (i = 0u; i < n; ++i) {
-        h[i] = total > 0 ? ratio((int64_t)f[i] * SMFC_Q30_ONE, total) : 0;
+        h[i] = total > 0 ? smfc_ratio_q((int64_t)f[i] * SMFC_Q30_ONE, total) : 0;
     }
 }
 
