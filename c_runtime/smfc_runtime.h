@@ -52,6 +52,11 @@
 #error "SMFC_MAX_MFS_PER_INPUT must be <= 127 (antecedent indices are signed char)"
 #endif
 
+/* EKM start switch points (3.36-3.42) of n rules, for both arithmetics: round(n / 2.4) on the
+ * ascending c_lo end (y_l), round(n / 1.7) on the ascending c_hi end (y_r) */
+#define SMFC_EKM_K0_LEFT(n) ((5u * (n) + 6u) / 12u)
+#define SMFC_EKM_K0_RIGHT(n) ((n) - (20u * (n) + 17u) / 34u)
+
 #if (defined(SMFC_NUMERIC_FLOAT64) + defined(SMFC_NUMERIC_FLOAT32) + defined(SMFC_NUMERIC_FIXED)) > 1
 #error "smfc_config.h defines more than one of SMFC_NUMERIC_FLOAT64, _FLOAT32, _FIXED"
 #elif defined(SMFC_NUMERIC_FLOAT64)

@@ -465,8 +465,8 @@ static smfc_q on_sorted(smfc_tr_method m, const smfc_tr_slot_q *r, size_t n, int
     switch (m) {
     case SMFC_TR_KM:
         return km_sorted(r, n);
-    case SMFC_TR_EKM: /* round(N/2.4) for y_l; round(N/1.7) on ascending c_hi for y_r */
-        return ekm_sorted(r, n, right ? n - (20u * n + 17u) / 34u : (5u * n + 6u) / 12u);
+    case SMFC_TR_EKM:
+        return ekm_sorted(r, n, right ? SMFC_EKM_K0_RIGHT(n) : SMFC_EKM_K0_LEFT(n));
     case SMFC_TR_IASC:
         return iasc_sorted(r, n);
     default:
