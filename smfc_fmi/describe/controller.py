@@ -12,30 +12,16 @@ every state is advanced together by forward Euler, x_{k+1} = clip(x_k + T * rate
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from .. import catalog
 from ..errors import DescriptionError
-from ..plan import Plan
+from ..plan import Plan, Quantity
 from .checks import finite, identifier, interval, positive
 from .expr import Expr, ExprLike, FuzzyCall, Ref, _wrap
 from .fuzzy import FuzzySystem
 from .lower import lower
 
 DISCRETISATIONS = catalog.DISCRETISATIONS
-
-
-@dataclass(frozen=True)
-class Quantity:
-    """One named scalar of the controller's interface (input, parameter or state)."""
-
-    name: str
-    value: float
-    lo: float
-    hi: float
-    unit: str = ""
-    description: str = ""
-    tunable: bool = True
 
 
 class Controller:
@@ -80,7 +66,7 @@ class Controller:
         v = finite(f"input[{name}].start", start)
         if not lo <= v <= hi:
             raise DescriptionError(f"input[{name}].start", start, f"outside range {(lo, hi)}")
-        self._add("input", name, self.inputs, Quantity(name, v, lo, hi, unit, description))
+        self._add("input", name, self.inputs, Quantity(name, 0, v, lo, hi, unit, description))
         return Ref("in", name)
 
     def parameter(self, name: str, value: float, tunable: bool = True,
@@ -93,7 +79,7 @@ class Controller:
         if not lo <= v <= hi:
             raise DescriptionError(f"parameter[{name}].value", value, f"outside range {(lo, hi)}")
         self._add("parameter", name, self.parameters,
-                  Quantity(name, v, lo, hi, unit, description, bool(tunable)))
+                  Quantity(name, 0, v, lo, hi, unit, description, bool(tunable)))
         return Ref("param", name)
 
     def state(self, name: str, initial: float, bounds: tuple[float, float],
@@ -104,7 +90,7 @@ class Controller:
         v = finite(f"state[{name}].initial", initial)
         if not lo <= v <= hi:
             raise DescriptionError(f"state[{name}].initial", initial, f"outside bounds {(lo, hi)}")
-        self._add("state", name, self.states, Quantity(name, v, lo, hi, unit, description))
+        self._add("state", name, self.states, Quantity(name, 0, v, lo, hi, unit, description))
         return Ref("state", name)
 
     def signal(self, name: str, expr: ExprLike, description: str = "") -> Ref:

@@ -9,6 +9,7 @@ h_hi<i>) to the signals named in ``extra``; unnamed uses get hidden signals
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Iterator, Mapping, Sequence
 from typing import Protocol
@@ -16,23 +17,6 @@ from typing import Protocol
 from .. import plan as P
 from ..errors import DescriptionError
 from .expr import Expr, FuzzyCall, Op, Ref
-
-
-class _Quantity(Protocol):
-    @property
-    def name(self) -> str: ...
-    @property
-    def value(self) -> float: ...
-    @property
-    def lo(self) -> float: ...
-    @property
-    def hi(self) -> float: ...
-    @property
-    def unit(self) -> str: ...
-    @property
-    def description(self) -> str: ...
-    @property
-    def tunable(self) -> bool: ...
 
 
 class _System(Protocol):
@@ -52,11 +36,11 @@ class Description(Protocol):
     @property
     def description(self) -> str: ...
     @property
-    def inputs(self) -> Sequence[_Quantity]: ...
+    def inputs(self) -> Sequence[P.Quantity]: ...
     @property
-    def parameters(self) -> Sequence[_Quantity]: ...
+    def parameters(self) -> Sequence[P.Quantity]: ...
     @property
-    def states(self) -> Sequence[_Quantity]: ...
+    def states(self) -> Sequence[P.Quantity]: ...
     @property
     def signals(self) -> Sequence[tuple[str, Expr, str]]: ...
     @property
@@ -106,9 +90,9 @@ def _steps(c: Description) -> tuple[P.Step, ...]:
                              s["description"], s["hidden"]) for s in steps)
 
 
-def _quantities(qs: Sequence[_Quantity], vr: Iterator[int], tunable: bool = False) -> tuple[P.Quantity, ...]:
-    return tuple(P.Quantity(q.name, next(vr), float(q.value), float(q.lo), float(q.hi), q.unit,
-                            q.description, bool(q.tunable) if tunable else True) for q in qs)
+def _quantities(qs: Sequence[P.Quantity], vr: Iterator[int]) -> tuple[P.Quantity, ...]:
+    """The declared quantities numbered with their value references."""
+    return tuple(dataclasses.replace(q, vr=next(vr)) for q in qs)
 
 
 def lower(c: Description) -> P.Plan:
@@ -127,7 +111,7 @@ def lower(c: Description) -> P.Plan:
     plan = P.Plan(
         name=c.name, description=c.description, sample_time=float(c.sample_time),
         inputs=inputs, outputs=outputs,
-        parameters=_quantities(c.parameters, vr, tunable=True),
+        parameters=_quantities(c.parameters, vr),
         states=_quantities(c.states, vr),
         fuzzy_systems=tuple(fs.lower() for fs in c.fuzzy_systems.values()),
         steps=_steps(c),
