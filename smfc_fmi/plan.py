@@ -19,7 +19,7 @@ import dataclasses
 import hashlib
 import json
 import math
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any, Literal, Union
@@ -34,17 +34,12 @@ FLAG_NONFINITE = catalog.FLAG_NONFINITE  # an output was NaN or infinite
 
 #: an expression tree (see the module docstring)
 Tree = tuple[Any, ...]
-Number = Union[float, str]  # noqa: UP007 (a plain alias)
 REF_KINDS = ("in", "param", "state", "sig")
 
 
 def num(v: float) -> float | str:
     """JSON has no infinities: store them as strings."""
     return v if math.isfinite(v) else ("inf" if v > 0 else "-inf")
-
-
-def unnum(v: float | str) -> float:
-    return float(v)
 
 
 def tree_refs(t: Tree, kind: str) -> set[str]:
@@ -312,7 +307,7 @@ def _plain(x: Any) -> Any:
 
 
 def _quantity(q: Mapping[str, Any]) -> Quantity:
-    return Quantity(q["name"], int(q["vr"]), float(q["value"]), unnum(q["min"]), unnum(q["max"]),
+    return Quantity(q["name"], int(q["vr"]), float(q["value"]), float(q["min"]), float(q["max"]),
                     q.get("unit", ""), q.get("description", ""), bool(q.get("tunable", True)))
 
 
@@ -468,8 +463,3 @@ def _validate(p: Plan) -> None:
         _check_tree(u.rate, f"update[{u.state}].rate", known)
     if len({u.state for u in p.updates}) != len(p.updates):
         raise DescriptionError("updates", [u.state for u in p.updates], "one law per state")
-
-
-def sections(plan: Plan) -> Sequence[tuple[str, Sequence[Quantity | Output]]]:
-    """(section name, members) of the interface, in value-reference order."""
-    return [(s, getattr(plan, s)) for s in _SECTIONS]

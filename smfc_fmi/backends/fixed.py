@@ -8,7 +8,7 @@ are a function of the plan and are written next to the C as ``numeric.json``.
 
 Format rules:
 
-* a value is an ``int32_t`` raw r with ``f`` fraction bits, value = r / 2^f, ``Q(32-f).f``;
+* a value is an ``smfc_q`` (``int32_t``) raw r with ``f`` fraction bits, value = r / 2^f, ``Q(32-f).f``;
 * ``frac_for(lo, hi)``: f = 30 - ceil(log2(max(|lo|, |hi|))) clamped to [16, 30] -- one bit of
   headroom over the declared (or derived) range, and never coarser than Q16.16; unbounded
   ranges (``"inf"`` in the plan) and ranges wider than +-32768 get Q16.16 and saturate there;
