@@ -307,6 +307,12 @@ MF_KINDS: Mapping[str, MFKind] = {k.name: k for k in (
 )}
 
 
+#: coefficients of a type-1 MF table entry (smfc_mf_f.p) and of an IT2 one (p plus p_ext): the
+#: most any kind of each has
+T1_COEFFS = max(len(k.coeffs) for k in MF_KINDS.values() if not k.it2)
+IT2_COEFFS = max(len(k.coeffs) for k in MF_KINDS.values())
+
+
 def mf_grade(kind: str, p: Sequence[float], x: float) -> float:
     """Type-1 grade of x (see :data:`MF_KINDS`)."""
     k = MF_KINDS.get(kind)

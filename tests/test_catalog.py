@@ -39,3 +39,13 @@ def test_every_shape_lowers_to_a_complete_kind(shape):
 def test_triangle_coefficients_are_the_reciprocal_slopes():
     assert catalog.MF_SHAPES["Triangle"].coeffs({"a": -1.0, "b": 0.0, "c": 4.0}) == (-1.0, 4.0, 1.0, 0.25)
     assert catalog.mf_grade("trap", (-1.0, 4.0, 1.0, 0.25), 2.0) == 0.5
+
+
+def test_table_widths_are_the_runtime_structs():
+    """The float MF tables hold as many coefficients as the widest kind (smfc_fuzzy.h, smfc_fzx.h)."""
+    import re
+
+    t1 = (runtime_dir() / "smfc_fuzzy.h").read_text()
+    it2 = (runtime_dir() / "smfc_fzx.h").read_text()
+    assert re.search(rf"smfc_real p\[{catalog.T1_COEFFS}\];", t1)
+    assert re.search(rf"smfc_real p_ext\[{catalog.IT2_COEFFS - catalog.T1_COEFFS}\];", it2)

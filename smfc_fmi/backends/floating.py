@@ -23,9 +23,6 @@ from .base import COMMON_RUNTIME, Backend, Line, Printer, c_name, comment
 #: runtime files of fuzzy systems: the type-1 engine, and IT2 / firings / first order
 FUZZY_RUNTIME = ("smfc_fuzzy.h", "smfc_fuzzy.c")
 EXT_RUNTIME = ("smfc_tr.h", "smfc_tr.c", "smfc_fzx.h", "smfc_fzx.c")
-#: coefficients of a type-1 / interval type-2 MF table entry (c_runtime/smfc_fuzzy.h, smfc_fzx.h)
-T1_COEFFS = 4
-IT2_COEFFS = 6
 
 
 class FloatPrinter(Printer):
@@ -82,12 +79,12 @@ class FloatPrinter(Printer):
         for inp in fs.inputs:
             mfs = []
             for label, mf in zip(inp.labels, inp.mfs):
-                width = IT2_COEFFS if fs.it2 else T1_COEFFS
+                width = catalog.IT2_COEFFS if fs.it2 else catalog.T1_COEFFS
                 p = [lit(c) for c in mf.coeffs] + [zero] * (width - len(mf.coeffs))
                 kind = catalog.MF_KINDS[mf.kind]
-                init = f"{{ {kind.enum}, {{ {', '.join(p[:T1_COEFFS])} }} }}"
+                init = f"{{ {kind.enum}, {{ {', '.join(p[:catalog.T1_COEFFS])} }} }}"
                 if fs.it2:  # { { kind, { p0, p1, p2, p3 } }, { p4, p5 } } (smfc_fzx.h)
-                    init = f"{{ {init}, {{ {', '.join(p[T1_COEFFS:])} }} }}"
+                    init = f"{{ {init}, {{ {', '.join(p[catalog.T1_COEFFS:])} }} }}"
                 mfs.append({"label": label, "init": init, "written": mf.written})
             inputs.append({"name": inp.name, "range": inp.range, "mfs": mfs, "note": ""})
         ctx: dict[str, Any] = {"inputs": inputs, "mf_type": "smfc_it2_mf_f" if fs.it2 else "smfc_mf_f",
