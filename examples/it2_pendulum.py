@@ -34,6 +34,7 @@ from smfc_fmi.describe import (
 )
 from smfc_fmi.describe.experiment import Experiment, Plant, Run
 from smfc_fmi.describe.fuzzy import grid_rules
+from smfc_fmi.describe.references import sinusoid
 
 T = 1e-3
 LABELS = ("NB", "N", "Z", "P", "PB")
@@ -99,11 +100,8 @@ def controller(reducer: str = "sortfree") -> Controller:
     return c
 
 
-REFERENCES = {
-    "theta_d": lambda t: 0.15 + 0.35 * math.sin(t),
-    "dtheta_d": lambda t: 0.35 * math.cos(t),
-    "ddtheta_d": lambda t: -0.35 * math.sin(t),
-}
+#: theta_d(t) = 0.15 + 0.35 sin t and its two derivatives
+REFERENCES = sinusoid("theta_d", amplitude=0.35, offset=0.15)
 
 EXPERIMENT = Experiment(
     name="it2_pendulum",

@@ -37,6 +37,7 @@ from smfc_fmi.describe import (
     sin,
 )
 from smfc_fmi.describe.experiment import Experiment, Plant, Run
+from smfc_fmi.describe.references import sinusoid
 
 T = 1e-3
 
@@ -84,8 +85,7 @@ def controller() -> Controller:
 
 
 #: a faster reference than the other examples' (0.3 rad at 2 rad/s), from theta0 = 0.1 at rest
-REFERENCES = {"theta_d": lambda t: 0.3 * math.sin(2.0 * t), "dtheta_d": lambda t: 0.6 * math.cos(2.0 * t),
-              "ddtheta_d": lambda t: -1.2 * math.sin(2.0 * t)}
+REFERENCES = sinusoid("theta_d", amplitude=0.3, omega=2.0)
 PLANT = Plant("pendulum", {"m": 1.0, "l": 1.0, "g": 9.8, "theta0": 0.1, "dtheta0": 0.0})
 RUN = Run(name="mamdani", controller=controller(), plant=PLANT, references=REFERENCES,
           measure={"theta": "theta", "dtheta": "dtheta"}, actuate={"u": "u"}, control=["u"],

@@ -44,6 +44,7 @@ from smfc_fmi.describe import (
     sin,
 )
 from smfc_fmi.describe.experiment import Experiment, Plant, Run
+from smfc_fmi.describe.references import sinusoid
 
 T = 1e-3
 STOP = 10.0
@@ -97,15 +98,8 @@ def controller(kind: str) -> Controller:
     return c
 
 
-def theta_d(t: float) -> float:
-    return 0.15 + 0.35 * math.sin(t)
-
-
-REFERENCES = {
-    "theta_d": theta_d,
-    "dtheta_d": lambda t: 0.35 * math.cos(t),
-    "ddtheta_d": lambda t: -0.35 * math.sin(t),
-}
+#: theta_d(t) = 0.15 + 0.35 sin t and its two derivatives
+REFERENCES = sinusoid("theta_d", amplitude=0.35, offset=0.15)
 PLANT = Plant("pendulum", {"m": 1.0, "l": 1.0, "g": 9.8, "theta0": 0.0, "dtheta0": 0.2})
 
 EXPERIMENT = Experiment(

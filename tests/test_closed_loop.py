@@ -68,7 +68,7 @@ def test_fuzzy_gain_leaves_the_stated_offset(run_dir, summary, pendulum):
     late = traj.time > 3.0
     params = {p.name: p.value for p in pendulum.controller("fuzzy_gain").lower().parameters}
     mismatch = pendulum.PLANT.parameters["g"] - params["g_hat"]  # 0.8 = g - g_hat (4.13)
-    theta_max = max(abs(pendulum.theta_d(0.01 * k)) for k in range(1000))  # 0.5 rad
+    theta_max = max(abs(pendulum.REFERENCES["theta_d"](0.01 * k)) for k in range(1000))  # 0.5 rad
     s_bound = mismatch * math.sin(theta_max)
     bound = s_bound / params["lam"]
     assert np.max(np.abs(e[late])) <= bound

@@ -124,3 +124,19 @@ def test_plan_with_other_parameters(pendulum_plans):
     assert tuned.digest != plan.digest and plan.parameters[-1].value == 0.8
     _raises("parameter", plan.with_parameters, K9=1.0)
     _raises("parameter[K0]", plan.with_parameters, K0=math.nan)
+
+
+def test_sinusoid_reference_and_its_derivatives() -> None:
+    """r = 0.1 + 0.5 sin(t/10) (the double pendulum's r2 shape): each entry is the derivative
+    of the previous one (central differences agree to 1e-9) and the names carry one d per order."""
+    refs = sf.sinusoid("r", amplitude=0.5, omega=0.1, offset=0.1, order=3)
+    assert list(refs) == ["r", "dr", "ddr", "dddr"]
+    h = 1e-4
+    for t in (0.0, 1.3, 17.0, 40.0):
+        assert refs["r"](t) == 0.1 + 0.5 * math.sin(0.1 * t)
+        for lo, hi in (("r", "dr"), ("dr", "ddr"), ("ddr", "dddr")):
+            fd = (refs[lo](t + h) - refs[lo](t - h)) / (2 * h)
+            assert abs(fd - refs[hi](t)) < 1e-9
+    assert refs["dddr"](0.0) == -0.5 * 0.1**3
+    with pytest.raises(sf.DescriptionError, match=r"sinusoid\[r\]\.omega"):
+        sf.sinusoid("r", 1.0, omega=math.nan)

@@ -465,6 +465,7 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
          r"^linear_surface\.lambdas$"),
         ("switching_phi", _c(lambda c, x: sf.switching(x, "sat")), r"^switching\.phi$"),
         ("switching_kind", _c(lambda c, x: sf.switching(x, "tanh")), r"^switching\.kind$"),
+        ("sinusoid_order", lambda: sf.sinusoid("r", 1.0, order=-1), r"^sinusoid\[r\]\.order$"),
         # describe/controller.py, lower.py
         ("name_reused", _c(lambda c, x: c.parameter("x", 1.0)), r"^parameter\.name$"),
         ("input_start", _c(lambda c, x: c.input("y", start=2.0, range=(0.0, 1.0))), r"^input\[y\]\.start$"),

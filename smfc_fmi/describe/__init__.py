@@ -55,6 +55,7 @@ from .mf import (
     Trapezoid,
     Triangle,
 )
+from .references import sinusoid
 from .smc import linear_surface, switching
 
 __all__ = [
@@ -63,7 +64,7 @@ __all__ = [
     "grid_rules", "IT2Elliptic", "IT2GaussianMean", "IT2GaussianSigma", "IT2TriangleCentre",
     "IT2TriangleWidth",
     "Bell", "Gaussian", "LeftShoulder", "RightShoulder", "Sigmoid", "Trapezoid", "Triangle",
-    "linear_surface", "switching",
+    "linear_surface", "switching", "sinusoid",
     "abs_", "clip", "cos", "exp", "maximum", "minimum", "sat", "sign", "sin", "sqrt", "tanh",
     "atan2", "eq", "floor", "ge", "gt", "le", "log", "lt", "ne", "pow", "power", "quantise",
     "round_", "spow", "where",
