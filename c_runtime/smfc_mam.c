@@ -13,7 +13,7 @@
 #define MAM_WSUM smfc_real
 #define MAM_ONE SMFC_R(1.0)
 #define MAM_MUL(a, b) ((a) * (b))
-#define MAM_AGG_SUM(m, v) ((m) + (v))
+#define MAM_AGG_SUM(fs, m, v) ((m) + (v)) /* fs: the fixed-point scaling (none here) */
 #define MAM_HALF(acc, total) ((acc) >= SMFC_R(0.5) * (total))
 #define MAM_FINITE(v) smfc_isfinite_f(v)
 

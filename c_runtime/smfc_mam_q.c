@@ -13,6 +13,12 @@ static uint32_t mul30(uint32_t a, uint32_t b)
     return (uint32_t)(((uint64_t)a * b + 0x20000000u) >> 30u);
 }
 
+/* v / 2^s rounded half up (v <= 2^30, s < 31: no overflow) */
+static uint32_t shr_round(uint32_t v, unsigned s)
+{
+    return s == 0u ? v : (v + (1u << (s - 1u))) >> s;
+}
+
 #define MAM_FN(name) name##_q
 #define MAM_T smfc_q
 #define MAM_U uint32_t
@@ -20,7 +26,10 @@ static uint32_t mul30(uint32_t a, uint32_t b)
 #define MAM_WSUM int64_t
 #define MAM_ONE SMFC_Q30_ONE
 #define MAM_MUL(a, b) mul30((a), (b))
-#define MAM_AGG_SUM(m, v) ((m) + (v) > (uint32_t)SMFC_Q30_ONE ? (uint32_t)SMFC_Q30_ONE : (m) + (v))
+/* the sum aggregation on grades scaled by 2^-agg_shift (2^agg_shift >= n_rules, so the sum of
+ * n_rules terms stays <= 2^30); every defuzzification and type reducer is invariant under
+ * that scaling of the aggregated set */
+#define MAM_AGG_SUM(fs, m, v) ((m) + shr_round((v), (fs)->agg_shift))
 #define MAM_HALF(acc, total) (2u * (acc) >= (total))
 #define MAM_FINITE(v) ((void)(v), 1)
 

@@ -40,7 +40,7 @@ void smfc_fire_q(const signed char *ante, unsigned n_rules, unsigned n_inputs,
  * A Mamdani system in fixed point. Table initialiser:
  * { n_inputs, inputs, n_rules, antecedents, consequents, tnorm, { is_or, weights, snorm },
  *   implication, aggregation, n_samples, out_lo, out_hi, lo, dx, dx_sh, points, defuzz,
- *   reducer, q, no_fire }
+ *   reducer, q, no_fire, agg_shift }
  */
 typedef struct {
     unsigned n_inputs;
@@ -63,6 +63,7 @@ typedef struct {
     smfc_tr_method reducer;
     smfc_q q;                         /* BMM weight, Q2.30 */
     smfc_q no_fire;                   /* output format */
+    unsigned agg_shift;               /* sum aggregation: terms scaled by 2^-agg_shift, else 0 */
 } smfc_mam_system_q;
 
 /* caller buffers (see smfc_mam_work_f): { g_lo, g_hi, f_lo, f_hi, mu_lo, mu_hi, work } */

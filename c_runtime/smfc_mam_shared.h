@@ -9,7 +9,7 @@
  *   MAM_ACC             a sum of sample indices and grades (smfc_real / uint64_t, exact)
  *   MAM_ONE             the grade 1 (1.0 / 2^30)
  *   MAM_MUL(a, b)       the product of two grades (a b / rounded Q2.30)
- *   MAM_AGG_SUM(m, v)   the sum aggregation (m + v / saturated at 1)
+ *   MAM_AGG_SUM(fs, m, v) the sum aggregation (m + v / m + v 2^-agg_shift, rounded)
  *   MAM_HALF(acc, tot)  acc reached half of tot (acc >= 0.5 tot / 2 acc >= tot, exact)
  *   MAM_FINITE(v)       v is finite (always, in fixed point)
  *   MAM_WSUM            a weighted sum of TSK rule outputs (smfc_real / int64_t, exact)
@@ -148,7 +148,7 @@ static void aggregate(const MAM_FN(smfc_mam_system) *fs, const MAM_T *f, const M
             if (fs->aggregation == SMFC_AGG_MAX) {
                 a = m > v ? m : v;
             } else if (fs->aggregation == SMFC_AGG_SUM) {
-                a = MAM_AGG_SUM(m, v);
+                a = MAM_AGG_SUM(fs, m, v);
             } else { /* probabilistic or */
                 a = m + v - MAM_MUL(m, v);
             }

@@ -674,8 +674,6 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("limits_mfs", _many_mfs(), r"^fuzzy_system\[f\]\.inputs\[x\]\.mfs$"),
         ("limits_output_mfs", lambda: render_controller(plan_of(_many_out), "float64"),
          r"^fuzzy_system\[m\]\.output\.mfs$"),
-        ("fixed_mamdani_sum", lambda: fx.mamdani_system(mam(aggregation="sum").lower()),
-         r"^fuzzy_system\[m\]\.aggregation$"),
         ("fixed_mamdani_spacing", lambda: fx.mamdani_system(
             mam(output_range=(0.0, 32768.0), resolution=2).lower()), r"^fuzzy_system\[m\]\.output\.range$"),
         ("plant_new_exists", _existing_plant(tmp), r"^plant new$"),

@@ -25,9 +25,11 @@ from smfc_fmi.reference.model import ReferenceController
 #: q16.16 in LSB of the system's output format (type-1: Q3.29; IT2: Q9.23, the reducer's
 #: format for 101 samples). Measured: float32 3.3e-6; q16.16 type-1 16 LSB (the centroid
 #: sums the Q2.30 grade errors of 101 samples; the position num / den is rounded once), IT2
-#: 1.0 LSB.
+#: 1.0 LSB. The sum aggregation scales its terms by 2^-s with 2^s >= n_rules (here s = 3: the
+#: grades keep 27 bits): type-1 measured 34 LSB, IT2 1.8 LSB.
 F32_BOUND = 1e-5
-Q_LSB_BOUND = {"mamdani": 32, "it2_mamdani": 2, "t1_wavg": 8, "it2": 8}
+Q_LSB_BOUND = {"mamdani": 32, "it2_mamdani": 2, "t1_wavg": 8, "it2": 8,
+               "mamdani_sum": 64, "it2_mamdani_sum": 4}
 
 
 def it2_system(**kw) -> sf.IT2MamdaniSystem:
@@ -64,8 +66,11 @@ def controller() -> sf.Controller:
     prod = two_inputs(implication="prod", tnorm="prod", aggregation="probor", snorm="probor")
     prod = dataclasses.replace(prod, name="prod")
     it2 = it2_system()
+    summed = dataclasses.replace(two_inputs(aggregation="sum", implication="prod"), name="summed")
+    it2_sum = dataclasses.replace(it2_system(aggregation="sum"), name="it2_sum")
     tsk = tsk_systems()
     for name, expr in (("u_mam", mam(s, ds)), ("u_prod", prod(s, ds)), ("u_it2", it2(s, ds)),
+                       ("u_sum", summed(s, ds)), ("u_it2_sum", it2_sum(s, ds)),
                        ("u_it2_l", it2.interval_left(s, ds)), ("u_t1", tsk["t1"](s, ds)),
                        ("h1", tsk["t1"].firing(1, s, ds)), ("u_lin", tsk["lin"](s, ds)),
                        ("u_tsk2", tsk["tsk2"](s, ds))):
@@ -76,6 +81,7 @@ def controller() -> sf.Controller:
 PLAN = controller().lower()
 #: output -> (system, bound in LSB of its output format)
 SYSTEM_OF = {"u_mam": "sw", "u_prod": "prod", "u_it2": "it2", "u_it2_l": "it2", "u_t1": "t1",
+             "u_sum": "summed", "u_it2_sum": "it2_sum",
              "u_lin": "lin", "u_tsk2": "tsk2"}
 POINTS = np.random.default_rng(7).uniform(-2.3, 2.3, size=(300, 2))
 
@@ -102,7 +108,8 @@ def test_sil_every_numeric_against_the_reference(builds) -> None:
         if o in SYSTEM_OF:
             fs = PLAN.system(SYSTEM_OF[o])
             lsb = 2.0 ** -fmts[fs.name]["output"]["frac"]
-            assert 0.0 < worst["q16.16"][i] <= Q_LSB_BOUND[fs.type] * lsb, (o, worst["q16.16"][i] / lsb)
+            key = fs.type + ("_sum" if fs.aggregation == "sum" else "")
+            assert 0.0 < worst["q16.16"][i] <= Q_LSB_BOUND[key] * lsb, (o, worst["q16.16"][i] / lsb)
         else:  # the normalised firing, Q2.30
             assert worst["q16.16"][i] <= 8 * 2.0**-30
 
@@ -130,16 +137,6 @@ def test_defuzzification_methods_in_c(numeric: str) -> None:
         np.testing.assert_allclose(got, want, rtol=0, atol=2.0**-27)
     got, flags = c.step([0.0])  # nothing fires: no_fire = 5 and flag 1
     assert flags == sf.FLAG_NO_FIRE and list(got) == [5.0] * len(want)
-
-
-def test_sum_aggregation_is_refused_in_fixed_point() -> None:
-    c = sf.Controller("summed", sample_time=1e-3)
-    c.output("u", c.signal("u", two_inputs(aggregation="sum")(c.input("s"), c.input("ds"))))
-    plan = c.lower()
-    with pytest.raises(sf.DescriptionError, match="aggregation"):
-        sf.write_c(plan, "q16.16", Path("/nonexistent"))
-    from smfc_fmi.backends import get
-    get("float64").supports(plan)
 
 
 def test_strict_builds_gcc_and_clang(tmp_path: Path) -> None:

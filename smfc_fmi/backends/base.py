@@ -37,7 +37,8 @@ def uses_rules(plan: Plan) -> bool:
 def mamdani_tables(fs: FuzzySystem, grade: Callable[[float], str], value: Callable[[float], str],
                    ctype: str) -> dict[str, Any]:
     """Template context of a Mamdani system's sampled output: the grades of every output MF
-    at the samples (``grade`` prints one), the samples (IT2), lo and dx (``value``)."""
+    at the samples (``grade`` prints one), the samples (IT2), lo and dx (``value``); ``extra``:
+    the initialisers a numeric's system struct adds at its end (none here)."""
     out = fs.output
     assert out is not None
     lo_rows = [{"label": lab, "written": mf.written, "lines": _chunks([grade(g) for g in lo])}
@@ -48,7 +49,7 @@ def mamdani_tables(fs: FuzzySystem, grade: Callable[[float], str], value: Callab
             "out_hi": hi_rows if fs.it2 and hi_rows != lo_rows else None,
             "points": _chunks([value(x) for x in fs.samples]) if fs.it2 else None,
             "lo": value(out.range[0]), "dx": value(fs.step), "ctype": ctype,
-            "range": out.range, "name": out.name}
+            "range": out.range, "name": out.name, "extra": None}
 
 
 @dataclass(frozen=True)

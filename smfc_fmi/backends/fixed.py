@@ -345,14 +345,11 @@ def _reducer_frac(lo: float, hi: float, n: int, where: str) -> int:
 def mamdani_system(fs: FuzzySystem) -> dict[str, Any]:
     """Formats and integer tables of one Mamdani system (c_runtime/smfc_mam_q.h): Q2.30 output
     grades at the samples, the output format (IT2: the samples are the reducer's consequents),
-    lo in it and dx with 31 significant bits."""
+    lo in it and dx with 31 significant bits; for the sum aggregation the shift s with
+    2^s >= n_rules that keeps the summed grades within Q2.30."""
     where = f"fuzzy_system[{fs.name}]"
     out = fs.output
     assert out is not None
-    if fs.aggregation == "sum":
-        raise DescriptionError(f"{where}.aggregation", fs.aggregation, "sums of implied sets exceed "
-                               "the Q2.30 grades of fixed point; use max or probor (or a float "
-                               "numeric)")
     nf = fs.no_fire
     lo, hi = min(out.range[0], nf), max(out.range[1], nf)
     fy = _reducer_frac(lo, hi, fs.resolution, where) if fs.it2 else frac_for(lo, hi)
@@ -363,7 +360,8 @@ def mamdani_system(fs: FuzzySystem) -> dict[str, Any]:
     return {"inputs": _inputs(fs, where), "frac": fy, "lo": lo, "hi": hi,
             "lo_raw": q_raw(out.range[0], fy),
             "dx": q_raw(fs.step, fdx), "dx_frac": fdx, "dx_sh": fdx - fy,
-            "no_fire": q_raw(nf, fy), "q": q_raw(fs.q, UNIT_FRAC)}
+            "no_fire": q_raw(nf, fy), "q": q_raw(fs.q, UNIT_FRAC),
+            "agg_shift": (fs.n_rules - 1).bit_length() if fs.aggregation == "sum" else 0}
 
 
 def system_tables(fs: FuzzySystem) -> dict[str, Any]:
@@ -684,7 +682,9 @@ class FixedPrinter(Printer):
                                  "smfc_q")
             mam.update(lo=f"{sq['lo_raw']} /* {fs.output.range[0]!r} */",  # type: ignore[union-attr]
                        dx=f"{sq['dx']} /* {fs.step!r} in {q_name(sq['dx_frac'])} */, "
-                          f"{sq['dx_sh']}u /* dx_sh */")
+                          f"{sq['dx_sh']}u /* dx_sh */",
+                       extra=f"{sq['agg_shift']}u /* agg_shift: sum terms scaled by "
+                             f"2^-{sq['agg_shift']} */")
             ctx.update(mam=mam, q=f"{sq['q']} /* q = {fs.q!r} */")
         elif fs.it2:
             ctx.update(c_lo=[str(c) for c in sq["c_lo"]], c_hi=[str(c) for c in sq["c_hi"]],
