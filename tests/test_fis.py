@@ -245,7 +245,7 @@ def test_type2_lower_mfs_exactly():
 def test_type2_round_trip():
     f = parse_fis(TYPE2)
     text = fis_text(f.system, f.output_name, f.output_range)
-    assert "MF1='N':'trimf',[-2 -1 0],[1 0.25]" in text and "TypeReductionMethod='karnikmendel'" in text
+    assert "MF1='N':'trimf',[-2 -1 0],1,[0.25 0.25]" in text and "TypeReductionMethod='karnikmendel'" in text
     _same(parse_fis(text).system, f.system)
 
 

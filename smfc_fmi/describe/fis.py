@@ -23,8 +23,11 @@ Type-2 MFs (mamfistype2 / sugfistype2, R2019b+) are an upper MF and its lower MF
 one per side: the value of the upper MF at which the lower MF starts rising from 0; fismftype2,
 https://www.mathworks.com/help/fuzzy/fismftype2.html, and "Type-2 Fuzzy Inference Systems",
 https://www.mathworks.com/help/fuzzy/type-2-fuzzy-inference-systems.html). A ``.fis`` type-2
-MF line carries them after the upper parameters: ``MF1='A':'trimf',[0 1 2],[scale lag]`` or
-``[scale lag_left lag_right]`` (``,scale,lag`` as separate items is read too). Only the cases
+MF line carries them after the upper parameters, as the properties are ordered:
+``MF1='A':'trimf',[0 1 2],scale,[lag_left lag_right]`` (written with both lags, as MATLAB
+stores LowerLag; a single lag and the bracketed ``[scale lag ...]`` are read too — the layout
+is taken from the properties' documentation, no MATLAB-written type-2 file was available to
+check it against). Only the cases
 the project represents exactly are imported: LowerScale = 1 with LowerLag = 0 (a type-1 MF),
 and a symmetric trimf ``[c-d c c+d]`` with LowerScale = 1 and one lag L, whose lower MF is the
 triangle from the points where the upper MF equals L up to 1 at c, i.e. of half-width
@@ -513,7 +516,8 @@ def _mf_lines(where: str, terms: Mapping[str, object], rng: Range, it2: bool) ->
         line = f"MF{j}='{label}':'{kind}',{_vec(params)}"
         if it2:
             scale, lags = _lower_of(mf)  # type: ignore[arg-type]
-            line += "," + _vec([scale, *lags])
+            both = lags if len(lags) == 2 else [lags[0], lags[0]]  # LowerLag as [left right]
+            line += f",{_num(scale)},{_vec(both)}"
         lines.append(line)
     return lines
 
