@@ -26,6 +26,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 from . import catalog
+from .elements import cident
 from .plan import REF_KINDS, ExprStep, FuzzyStep, FuzzySystem, Plan, Tree
 
 Interval = tuple[float, float]
@@ -241,7 +242,7 @@ class _Lowering:
 
     def expr_signal(self, s: ExprStep) -> Signal:
         stmts: list[Let | Alias] = []
-        res = self.flatten(s.expr, f"t_{s.target}", Val("sig", s.target, UNBOUNDED), stmts, [0])
+        res = self.flatten(s.expr, f"t_{cident(s.target)}", Val("sig", s.target, UNBOUNDED), stmts, [0])
         self.named[("sig", s.target)] = res
         return Signal(s.target, tuple(stmts), s.target in self.used, s.description)
 
@@ -249,7 +250,7 @@ class _Lowering:
         fs = self.systems[s.system]
         counter = [0]
         arg_stmts: list[list[Let | Alias]] = [[] for _ in s.args]
-        args = tuple(self.flatten(a, f"t_{s.target}", None, arg_stmts[j], counter)
+        args = tuple(self.flatten(a, f"t_{cident(s.target)}", None, arg_stmts[j], counter)
                      for j, a in enumerate(s.args))
         iv = fuzzy_interval(fs, args)
         res = Val("sig", s.target, iv)
@@ -276,7 +277,7 @@ def lower(plan: Plan, order: str = "source") -> StepIR:
     outputs = []
     for o in plan.outputs:
         stmts: list[Let | Alias] = []
-        v = lw.flatten(o.expr, f"to_{o.name}", None, stmts, [0])
+        v = lw.flatten(o.expr, f"to_{cident(o.name)}", None, stmts, [0])
         outputs.append(OutputIR(o.name, tuple(stmts), v))
     updates: list[Let | Alias] = []
     commits = []
@@ -285,6 +286,6 @@ def lower(plan: Plan, order: str = "source") -> StepIR:
     for u in plan.updates:
         q = states[u.state]
         law = u.rate if u.method == "assign" else ("add", ("state", u.state), ("mul", T, u.rate))
-        nxt = lw.flatten(law, f"tn_{u.state}", Val("next", u.state, UNBOUNDED), updates, [0])
+        nxt = lw.flatten(law, f"tn_{cident(u.state)}", Val("next", u.state, UNBOUNDED), updates, [0])
         commits.append(Commit(lw.named[("state", u.state)], nxt, q.min, q.max, u.description))
     return StepIR(plan, signals, tuple(outputs), tuple(updates), tuple(commits))

@@ -9,8 +9,11 @@ lowering; its SHA-256 ``digest`` keys every build cache.
 Expression trees are nested tuples: ``("num", v)``, ``("in" | "param" | "state" | "sig",
 name)`` and ``(op, arg, ...)`` for the operators of :data:`smfc_fmi.catalog.OPS`.
 
-This module imports only the catalogue and the errors: the description layer lowers into it,
-never the reverse.
+A vector is its elements, scalar quantities (signals, outputs) named ``w[0]``, ``w[1]``, ...
+(:mod:`smfc_fmi.elements`).
+
+This module imports only the catalogue, the element names and the errors: the description
+layer lowers into it, never the reverse.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import Any, Literal, Union
 
-from . import catalog
+from . import catalog, elements
 from .errors import DescriptionError
 
 SCHEMA = 3
@@ -542,6 +545,21 @@ def _validate_system(fs: FuzzySystem) -> None:
                                    f"first-order rows have {width} entries")
 
 
+def _validate_layout(p: Plan) -> None:
+    """Vectors are consecutive elements; C names (``w[3]`` -> ``w_3``) are unique."""
+    for section in _SECTIONS:
+        elements.layout(f"{section}.names", p.names(section))
+    cnames: dict[str, str] = {}
+    signals = [t for s in p.steps for t in (s.target, *(
+        (sig for _, sig in s.extra) if isinstance(s, FuzzyStep) else ()))]
+    for name in [*p.names("inputs"), *p.names("parameters"), *p.names("states"), *signals]:
+        elements.check_name("signal.name", name)
+        c = elements.cident(name)
+        if cnames.get(c, name) != name:
+            raise DescriptionError("name", name, f"its C name {c} is also that of {cnames[c]}")
+        cnames[c] = name
+
+
 def _validate(p: Plan) -> None:
     if p.schema not in READABLE_SCHEMAS:
         raise DescriptionError("plan.schema", p.schema, f"expected one of {READABLE_SCHEMAS}")
@@ -556,7 +574,7 @@ def _validate(p: Plan) -> None:
     vrs: set[int] = set()
     for section in _SECTIONS:
         for q in getattr(p, section):
-            catalog.check_identifier(f"{section[:-1]}.name", q.name)
+            elements.check_name(f"{section[:-1]}.name", q.name)
             key = f"out:{q.name}" if section == "outputs" else q.name
             if key in seen:
                 raise DescriptionError(f"{section[:-1]}.name", q.name, f"already used by a {seen[key]}")
@@ -568,6 +586,7 @@ def _validate(p: Plan) -> None:
                 if not (math.isfinite(q.value) and q.min <= q.value <= q.max):
                     raise DescriptionError(f"{section[:-1]}[{q.name}].value", q.value,
                                            f"must be finite and in [{q.min!r}, {q.max!r}]")
+    _validate_layout(p)
     systems = {fs.name: fs for fs in p.fuzzy_systems}
     if len(systems) != len(p.fuzzy_systems):
         raise DescriptionError("fuzzy_systems", [fs.name for fs in p.fuzzy_systems], "names must be unique")

@@ -34,6 +34,7 @@ from ..backends import FLOAT_NUMERICS, get
 from ..codegen.jinja import environment
 from ..codegen.render import render_controller, runtime_files
 from ..describe.plant import read_plant_json
+from ..elements import cident, has_arrays
 from ..errors import BuildError, DescriptionError
 from ..paths import plants_dir, runtime_dir, templates_dir
 from ..plan import FuzzyStep, Plan, Tree, tree_refs
@@ -351,8 +352,9 @@ def _check(variables: Sequence[dict[str, Any]]) -> None:
         if dup:
             raise DescriptionError(f"variables.{what}", dup, "must be unique")
     for v in variables:
-        if not v["name"].isidentifier():
-            raise DescriptionError("variable.name", v["name"], "must be a C identifier")
+        if not cident(v["name"]).isidentifier():
+            raise DescriptionError("variable.name", v["name"], "must be a C identifier or the "
+                                   "element name of a vector (theta[3])")
         for what in ("dependencies", "initial_dependencies"):
             for dep in v[what] or []:
                 if dep not in names:
@@ -374,7 +376,8 @@ def render_model_description(*, model_name: str, model_identifier: str, guid: st
     common = dict(model_name=model_name, model_identifier=model_identifier,
                   description=description, generation_tool=f"smfc_fmi {_version}",
                   variables=variables, units=units, default_experiment=de,
-                  log_categories=LOG_CATEGORIES)
+                  log_categories=LOG_CATEGORIES,
+                  naming="structured" if has_arrays([v["name"] for v in variables]) else "flat")
     is_unknown = [v for v in variables
                   if v["causality"] == "output" and v["initial"] in ("calculated", "approx")]
     if version == 2:  # ModelStructure refers to variables by 1-based index (FMI 2), by vr (3)

@@ -16,11 +16,12 @@ from typing import Any
 from .. import catalog
 from ..backends import Backend, get
 from ..backends.base import Line, Printer, comment
+from ..elements import cident
 from ..errors import DescriptionError
 from ..ir import FuzzyEval, StepIR
 from ..paths import runtime_dir
 from ..plan import FuzzyStep, FuzzySystem, Plan
-from .jinja import environment
+from .jinja import environment, struct_members
 from .runtime_version import RUNTIME_VERSION
 
 #: the documented build line of a generated directory (contraction off: see smfc_runtime.h)
@@ -126,7 +127,7 @@ def _system(printer: Printer, plan: Plan, fs: FuzzySystem) -> dict[str, Any]:
 
 def _signal(printer: Printer, systems: dict[str, dict[str, Any]], sig: Any) -> dict[str, Any]:
     lines: list[Line] = []
-    out: dict[str, Any] = {"name": sig.name, "used": sig.used, "sys": None}
+    out: dict[str, Any] = {"name": cident(sig.name), "used": sig.used, "sys": None}
     desc = sig.description
     text = f"{sig.name}: {desc}" if desc else sig.name
     for st in sig.stmts:
@@ -244,7 +245,8 @@ def render_cdef(plan: Plan, numeric: str | Backend) -> str:
         lines.append(f"#define {n}_N_{sect} {len(getattr(plan, key))}")
     for tag, key in (("inputs", "inputs"), ("outputs", "outputs"), ("params", "parameters"),
                      ("states", "states")):
-        members = [f"{t} {q.name};" for q in getattr(plan, key)] or [f"{t} unused_;"]
+        qs = struct_members([{"name": q.name, "comment": ""} for q in getattr(plan, key)])
+        members = [f"{t} {q['name']};" for q in qs] or [f"{t} unused_;"]
         lines.append(f"typedef struct {{ {' '.join(members)} }} {n}_{tag}_t;")
     lines += [f"typedef struct {{ {n}_params_t p; {n}_states_t x; }} {n}_t;",
               f"void {n}_init({n}_t *self);", f"void {n}_reset({n}_t *self);",

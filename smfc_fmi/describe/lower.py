@@ -15,6 +15,7 @@ from collections.abc import Iterator, Mapping, Sequence
 from typing import Protocol
 
 from .. import plan as P
+from ..elements import cident
 from ..errors import DescriptionError
 from .expr import Expr, FuzzyCall, Op, Ref
 
@@ -60,7 +61,8 @@ def _steps(c: Description) -> tuple[P.Step, ...]:
         key = (e.system.name, json.dumps(args))
         step = groups.get(key)
         if step is None:
-            target = name if name is not None and e.what == "y" else f"{owner}_fz{len(groups) + 1}"
+            target = (name if name is not None and e.what == "y"
+                      else f"{cident(owner)}_fz{len(groups) + 1}")
             step = {"target": target, "system": e.system.name,
                     "args": args, "extra": {}, "description": desc, "hidden": target != name}
             groups[key] = step

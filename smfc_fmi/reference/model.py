@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from .. import catalog
+from ..elements import cident
 from ..plan import FLAG_DOMAIN, FLAG_NO_FIRE, FLAG_NONFINITE, REF_KINDS, ExprStep, Plan, Tree
 from .fuzzy import system
 
@@ -28,7 +29,7 @@ def py_expr(t: Tree) -> str:
     if k == "num":
         return repr(float(t[1]))
     if k in REF_KINDS:
-        return "v_" + t[1]
+        return "v_" + cident(t[1])
     op = catalog.OPS[k]
     if op.domain:  # _dom_<op>(dom, args...): sets dom[0] when argument 0 is outside the domain
         return f"_dom_{k}(dom, {', '.join(py_expr(a) for a in t[1:])})"
@@ -42,14 +43,14 @@ def py_expr(t: Tree) -> str:
 def py_source(plan: Plan) -> str:
     """Source of ``step(inp, par, st) -> (outputs, flags)``; ``st`` is updated in place."""
     L = ["def step(inp, par, st):"]
-    L += [f"    v_{q.name} = inp[{i}]" for i, q in enumerate(plan.inputs)]
-    L += [f"    v_{q.name} = par[{i}]" for i, q in enumerate(plan.parameters)]
-    L += [f"    v_{q.name} = st[{i}]" for i, q in enumerate(plan.states)]
+    L += [f"    v_{cident(q.name)} = inp[{i}]" for i, q in enumerate(plan.inputs)]
+    L += [f"    v_{cident(q.name)} = par[{i}]" for i, q in enumerate(plan.parameters)]
+    L += [f"    v_{cident(q.name)} = st[{i}]" for i, q in enumerate(plan.states)]
     L.append("    flags = 0")
     L.append("    dom = [0]")
     for s in plan.steps:
         if isinstance(s, ExprStep):
-            L.append(f"    v_{s.target} = {py_expr(s.expr)}")
+            L.append(f"    v_{cident(s.target)} = {py_expr(s.expr)}")
         else:
             args = ", ".join(py_expr(a) for a in s.args)
             if s.extra:
@@ -65,13 +66,13 @@ def py_source(plan: Plan) -> str:
     idx = {q.name: i for i, q in enumerate(plan.states)}
     for u in plan.updates:
         if u.method == "assign":
-            L.append(f"    n_{u.state} = {py_expr(u.rate)}")
+            L.append(f"    n_{cident(u.state)} = {py_expr(u.rate)}")
         else:
-            L.append(f"    n_{u.state} = v_{u.state} + {T} * {py_expr(u.rate)}")
+            L.append(f"    n_{cident(u.state)} = v_{cident(u.state)} + {T} * {py_expr(u.rate)}")
     L.append(f"    if dom[0]: flags |= {FLAG_DOMAIN}")
     for u in plan.updates:
         q = plan.states[idx[u.state]]
-        L.append(f"    st[{idx[u.state]}] = {_ns_name('clip')}(n_{u.state}, {q.min!r}, {q.max!r})")
+        L.append(f"    st[{idx[u.state]}] = {_ns_name('clip')}(n_{cident(u.state)}, {q.min!r}, {q.max!r})")
     L.append("    return out, flags")
     return "\n".join(L) + "\n"
 
