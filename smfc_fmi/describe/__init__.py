@@ -56,6 +56,7 @@ from .mf import (
     Triangle,
 )
 from .smc import linear_surface, switching
+from .vector import Vec, dot, matvec, norm, sum_, vector
 
 __all__ = [
     "Controller", "adaptive_gain", "FuzzySystem", "IT2FuzzySystem", "IT2MamdaniSystem", "Linear",
@@ -67,4 +68,5 @@ __all__ = [
     "abs_", "clip", "cos", "exp", "maximum", "minimum", "sat", "sign", "sin", "sqrt", "tanh",
     "atan2", "eq", "floor", "ge", "gt", "le", "log", "lt", "ne", "pow", "power", "quantise",
     "round_", "spow", "where",
+    "Vec", "dot", "matvec", "norm", "sum_", "vector",
 ]

@@ -9,19 +9,30 @@ order from the inputs, the parameters and the states x_k; the outputs are read f
 every state is advanced together by its law: forward Euler x_{k+1} = clip(x_k + T * rate_k, lo,
 hi) or a direct assignment x_{k+1} = clip(value_k, lo, hi). Every state needs a law; a value
 that never changes is a :meth:`Controller.constant`.
+
+Vectors: ``shape=(n,)`` (or a sequence as value, start or initial) declares an input,
+parameter or state of n elements ``name[0]`` ... ``name[n-1]`` and returns a
+:class:`~smfc_fmi.describe.vector.Vec`; a signal or output of a vector expression is a vector
+too. Values, starts, initials and each end of a range or bounds pair are one number for every
+element or a sequence of n numbers. ``update`` of a vector state takes a vector law (or a
+scalar, broadcast) and gives every element its law.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from .. import catalog
+from ..elements import MAX_ELEMENTS, cident, element
 from ..errors import DescriptionError
 from ..plan import Plan, Quantity
 from .checks import finite, identifier, interval, positive
 from .expr import Expr, ExprLike, FuzzyCall, Ref, _wrap, find_unlowerable
 from .fuzzy import FuzzySystem
 from .lower import lower
+from .vector import Vec
 
 DISCRETISATIONS = catalog.DISCRETISATIONS
 
@@ -41,6 +52,8 @@ class Controller:
         self.outputs: list[tuple[str, Expr, str, str]] = []
         self.fuzzy_systems: dict[str, FuzzySystem] = {}
         self._names: dict[str, str] = {}
+        #: C names of vector elements (w_3 of w[3]) -> the element: no other name may take them
+        self._reserved: dict[str, str] = {}
 
     # -- declarations ---------------------------------------------------------------------
     def _free(self, kind: str, name: str) -> str:
@@ -49,7 +62,37 @@ class Controller:
         if name in self._names or name == self.name:
             raise DescriptionError(f"{kind}.name", name,
                                    f"already used by a {self._names.get(name, 'controller')}")
+        if name in self._reserved:
+            raise DescriptionError(f"{kind}.name", name, "is the C name of the vector element "
+                                   f"{self._reserved[name]}")
         return name
+
+    def _free_vector(self, kind: str, name: str, n: int) -> None:
+        """Check that vector ``name`` of n elements clashes with no declared name."""
+        self._free(kind, name)
+        for i in range(n):
+            c = cident(element(name, i))
+            if c in self._names:
+                raise DescriptionError(f"{kind}.name", name, f"its element {element(name, i)} "
+                                       f"would have the C name of the {self._names[c]} {c}")
+
+    def _declare(self, kind: str, name: str, shape: object, into: list,
+                 make: Callable[[str, int | None], Any]) -> Ref | Vec:
+        """Declare a scalar (``shape`` None) or the n elements of a vector, each item built by
+        ``make(name, i)`` (i None for a scalar; every item is validated before any is kept)."""
+        ref = {"input": "in", "parameter": "param", "state": "state", "signal": "sig"}[kind]
+        if shape is None:
+            self._free(kind, name)
+            self._add(kind, name, into, make(name, None))
+            return Ref(ref, name)
+        n = _length(f"{kind}[{name}].shape", shape)
+        self._free_vector(kind, name, n)
+        items = [make(element(name, i), i) for i in range(n)]
+        self._names[name] = kind
+        for i, item in enumerate(items):
+            self._add(kind, element(name, i), into, item)
+            self._reserved[cident(element(name, i))] = element(name, i)
+        return Vec([Ref(ref, element(name, i)) for i in range(n)], name)
 
     def _add(self, kind: str, name: str, into: list, item: object) -> None:
         """Register a fully validated declaration (nothing is kept from a failed one)."""
@@ -60,61 +103,97 @@ class Controller:
     def _range(field: str, rng: tuple[float, float] | None) -> tuple[float, float]:
         return (-math.inf, math.inf) if rng is None else interval(field, rng)
 
-    def input(self, name: str, start: float = 0.0, range: tuple[float, float] | None = None,
-              unit: str = "", description: str = "") -> Ref:
-        """A measurement or reference sampled at each step; ``range`` is its declared range."""
-        self._free("input", name)
-        lo, hi = self._range(f"input[{name}].range", range)
-        v = finite(f"input[{name}].start", start)
-        if not lo <= v <= hi:
-            raise DescriptionError(f"input[{name}].start", start, f"outside range {(lo, hi)}")
-        self._add("input", name, self.inputs, Quantity(name, 0, v, lo, hi, unit, description))
-        return Ref("in", name)
+    def input(self, name: str, start: float | Sequence[float] = 0.0,
+              range: tuple[Any, Any] | None = None, unit: str = "", description: str = "",
+              shape: int | tuple[int] | None = None) -> Any:
+        """A measurement or reference sampled at each step; ``range`` is its declared range
+        (a vector: ``shape=(n,)``, see the module docstring)."""
+        n = _shape(f"input[{name}]", shape, start, *(range or ()))
 
-    def parameter(self, name: str, value: float, tunable: bool = True,
-                  range: tuple[float, float] | None = None, unit: str = "",
-                  description: str = "") -> Ref:
-        """A gain or model constant; tunable ones may change between steps (FMU parameters)."""
-        self._free("parameter", name)
-        lo, hi = self._range(f"parameter[{name}].range", range)
-        v = finite(f"parameter[{name}].value", value)
-        if not lo <= v <= hi:
-            raise DescriptionError(f"parameter[{name}].value", value, f"outside range {(lo, hi)}")
-        self._add("parameter", name, self.parameters,
-                  Quantity(name, 0, v, lo, hi, unit, description, bool(tunable)))
-        return Ref("param", name)
+        def make(el: str, i: int | None) -> Quantity:
+            rng = None if range is None else _pair(range, i)
+            lo, hi = self._range(f"input[{el}].range", rng)
+            v = finite(f"input[{el}].start", _each(start, i))
+            if not lo <= v <= hi:
+                raise DescriptionError(f"input[{el}].start", v, f"outside range {(lo, hi)}")
+            return Quantity(el, 0, v, lo, hi, unit, description)
 
-    def constant(self, name: str, value: float, unit: str = "", description: str = "") -> Ref:
+        return self._declare("input", name, n, self.inputs, make)
+
+    def parameter(self, name: str, value: float | Sequence[float], tunable: bool = True,
+                  range: tuple[Any, Any] | None = None, unit: str = "",
+                  description: str = "") -> Any:
+        """A gain or model constant; tunable ones may change between steps (FMU parameters).
+        A sequence of values declares a vector parameter."""
+        n = _shape(f"parameter[{name}]", None, value, *(range or ()))
+
+        def make(el: str, i: int | None) -> Quantity:
+            rng = None if range is None else _pair(range, i)
+            lo, hi = self._range(f"parameter[{el}].range", rng)
+            v = finite(f"parameter[{el}].value", _each(value, i))
+            if not lo <= v <= hi:
+                raise DescriptionError(f"parameter[{el}].value", v, f"outside range {(lo, hi)}")
+            return Quantity(el, 0, v, lo, hi, unit, description, bool(tunable))
+
+        return self._declare("parameter", name, n, self.parameters, make)
+
+    def constant(self, name: str, value: float | Sequence[float], unit: str = "",
+                 description: str = "") -> Any:
         """A value fixed at build time (a physical constant, a design choice): a non-tunable
         parameter, settable only before initialisation of an FMU. Use it for a "state" that
         never changes: a :meth:`state` without an :meth:`update` law is an error."""
         return self.parameter(name, value, tunable=False, range=None, unit=unit,
                               description=description)
 
-    def state(self, name: str, initial: float, bounds: tuple[float, float],
-              unit: str = "", description: str = "") -> Ref:
-        """A controller state (e.g. an adaptive gain); ``bounds`` are enforced after each update."""
-        self._free("state", name)
-        lo, hi = interval(f"state[{name}].bounds", bounds)
-        v = finite(f"state[{name}].initial", initial)
-        if not lo <= v <= hi:
-            raise DescriptionError(f"state[{name}].initial", initial, f"outside bounds {(lo, hi)}")
-        self._add("state", name, self.states, Quantity(name, 0, v, lo, hi, unit, description))
-        return Ref("state", name)
+    def state(self, name: str, initial: float | Sequence[float], bounds: tuple[Any, Any],
+              unit: str = "", description: str = "",
+              shape: int | tuple[int] | None = None) -> Any:
+        """A controller state (e.g. an adaptive gain); ``bounds`` are enforced after each
+        update (a vector: ``shape=(n,)``, bounds shared or per element)."""
+        pair = bounds if isinstance(bounds, (tuple, list)) and len(bounds) == 2 else ()
+        n = _shape(f"state[{name}]", shape, initial, *pair)
 
-    def signal(self, name: str, expr: ExprLike, description: str = "") -> Ref:
-        """A named intermediate signal (sliding variable, gain, control term, ...)."""
+        def make(el: str, i: int | None) -> Quantity:
+            lo, hi = interval(f"state[{el}].bounds", _pair(bounds, i))
+            v = finite(f"state[{el}].initial", _each(initial, i))
+            if not lo <= v <= hi:
+                raise DescriptionError(f"state[{el}].initial", v, f"outside bounds {(lo, hi)}")
+            return Quantity(el, 0, v, lo, hi, unit, description)
+
+        return self._declare("state", name, n, self.states, make)
+
+    def signal(self, name: str, expr: Any, description: str = "") -> Any:
+        """A named intermediate signal (sliding variable, gain, control term, ...); a vector
+        expression (or a list of expressions) gives a vector signal."""
+        if isinstance(expr, (Vec, list)):
+            vec = expr if isinstance(expr, Vec) else Vec(expr, field=f"signal[{name}]")
+            es = [self._checked(f"signal[{element(name, i)}]", e) for i, e in enumerate(vec)]
+
+            def make(el: str, i: int | None) -> tuple[str, Expr, str]:
+                return (el, es[i or 0], description)
+
+            return self._declare("signal", name, len(es), self.signals, make)
         self._free("signal", name)
         e = self._checked(f"signal[{name}]", expr)
         self._add("signal", name, self.signals, (name, e, description))
         return Ref("sig", name)
 
-    def update(self, state: Ref | str, rate: ExprLike, method: str = "euler",
+    def update(self, state: Any, rate: Any, method: str = "euler",
                description: str = "") -> None:
         """The law of a state: ``method="euler"``: x_{k+1} = clip(x_k + T * rate_k, bounds)
         (forward Euler, the discretisation of every continuous law in the book);
         ``method="assign"``: x_{k+1} = clip(rate_k, bounds) -- ``rate`` is the next value
-        (unit delays x_{k+1} = s_k, discrete laws u(k+1) = u(k) + du(k))."""
+        (unit delays x_{k+1} = s_k, discrete laws u(k+1) = u(k) + du(k)). A vector state
+        takes a vector law of its length (or a scalar, the same for every element)."""
+        if isinstance(state, Vec):
+            if self._names.get(state.name) != "state":
+                raise DescriptionError("update.state", state.text(), "is not a declared state")
+            if isinstance(rate, Vec) and len(rate) != len(state):
+                raise DescriptionError(f"update[{state.name}].rate", f"({len(rate)},)",
+                                       f"a law per element: expected ({len(state)},)")
+            for i, x in enumerate(state):
+                self.update(x, rate[i] if isinstance(rate, Vec) else rate, method, description)
+            return
         name = state.name if isinstance(state, Ref) else state
         if self._names.get(name) != "state":
             raise DescriptionError("update.state", name, "is not a declared state")
@@ -125,11 +204,20 @@ class Controller:
         what = "rate" if method == "euler" else "value"
         self.updates[name] = (self._checked(f"update[{name}].{what}", rate), description, method)
 
-    def output(self, name: str, expr: ExprLike, unit: str = "", description: str = "") -> None:
-        """A value the controller emits each step."""
+    def output(self, name: str, expr: Any, unit: str = "", description: str = "") -> None:
+        """A value the controller emits each step; a vector expression gives the outputs
+        ``name[0]`` ... ``name[n-1]``."""
+        if isinstance(expr, Vec):
+            identifier("output.name", name)
+            kind = self._names.get(name)
+            if kind is not None and expr.name != name:
+                raise DescriptionError("output.name", name, f"already used by a {kind}")
+            for i, e in enumerate(expr):
+                self.output(element(name, i), e, unit, description)
+            return
         if any(o[0] == name for o in self.outputs):
             raise DescriptionError("output.name", name, "already declared as an output")
-        identifier("output.name", name)
+        identifier("output.name", name.split("[")[0])
         kind = self._names.get(name)
         e = self._checked(f"output[{name}]", expr)
         if kind is not None and not (isinstance(e, Ref) and e.name == name):
@@ -170,3 +258,39 @@ class Controller:
     def lower(self) -> Plan:
         """Validate the whole description and return its :class:`~smfc_fmi.plan.Plan`."""
         return lower(self)
+
+
+def _length(field: str, shape: object) -> int:
+    """n of a vector shape ``(n,)`` (or ``n``), 1 <= n <= MAX_ELEMENTS."""
+    n = shape[0] if isinstance(shape, tuple) and len(shape) == 1 else shape
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_ELEMENTS:
+        raise DescriptionError(field, shape, f"a vector shape is (n,) with 1 <= n <= {MAX_ELEMENTS} "
+                               "(matrices: use one vector per row and sf.matvec)")
+    return n
+
+
+def _shape(field: str, shape: object, *values: object) -> int | tuple[int] | None:
+    """The declared shape: ``shape`` or the length of the sequences among ``values`` (None for
+    a scalar); every sequence must have that length."""
+    lengths = {len(v) for v in values if isinstance(v, (list, tuple))}
+    if shape is None and not lengths:
+        return None
+    n = _length(f"{field}.shape", shape if shape is not None else max(lengths))
+    bad = lengths - {n}
+    if bad:
+        raise DescriptionError(field, sorted(bad), f"a sequence of values must have one per "
+                               f"element ({n})")
+    return n
+
+
+def _each(value: Any, i: int | None) -> Any:
+    """Element i of a value that is shared (a number) or given per element (a sequence)."""
+    return value[i] if i is not None and isinstance(value, (list, tuple)) else value
+
+
+def _pair(pair: Any, i: int | None) -> Any:
+    """Element i of a (lo, hi) pair whose ends are shared or per element (a malformed pair
+    as it is, for the interval check to report)."""
+    if i is None or not isinstance(pair, (tuple, list)) or len(pair) != 2:
+        return pair
+    return (_each(pair[0], i), _each(pair[1], i))

@@ -20,6 +20,7 @@ its field.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Union
 
@@ -40,6 +41,22 @@ def _wrap(x: object, field: str = "expression") -> Expr:
     if not math.isfinite(float(x)):
         raise DescriptionError(field, x, "constants must be finite")
     return Const(float(x))
+
+
+class Shaped:
+    """A vector of expressions (:class:`smfc_fmi.describe.vector.Vec`): the operators of
+    :class:`Expr` defer to it (``2 * v``, ``s * v``), the ``sf.*`` functions map over it."""
+
+    __slots__ = ()
+
+    @classmethod
+    def apply(cls, fn: Callable[..., Expr], args: tuple[object, ...], field: str) -> Any:
+        """``fn`` element by element over ``args`` (vectors and scalars, broadcast)."""
+        raise NotImplementedError
+
+
+def _shaped(args: tuple[object, ...]) -> type[Shaped] | None:
+    return next((type(a) for a in args if isinstance(a, Shaped)), None)
 
 
 class Expr:
@@ -171,6 +188,19 @@ def _unlowerable(sym: str, reflected: bool = False) -> Any:
     return op
 
 
+def _defer(method: Callable[[Expr, object], Expr]) -> Callable[[Expr, object], Any]:
+    def op(self: Expr, o: object) -> Any:
+        return NotImplemented if isinstance(o, Shaped) else method(self, o)
+
+    op.__name__ = method.__name__
+    return op
+
+
+#: a vector operand: Python calls the vector's reflected operator (element-wise)
+for _n in ("add", "sub", "mul", "truediv", "pow", "lt", "le", "gt", "ge", "eq", "ne"):
+    setattr(Expr, f"__{_n}__", _defer(getattr(Expr, f"__{_n}__")))
+
+
 #: Python operators the DSL cannot lower: they build an Unlowerable (reported with its field)
 _UNLOWERABLE = {"mod": "%", "floordiv": "//", "matmul": "@", "and": "&", "or": "|", "xor": "^",
                 "lshift": "<<", "rshift": ">>", "divmod": "divmod"}
@@ -295,6 +325,9 @@ def find_unlowerable(e: Expr) -> Unlowerable | None:
 def power(x: ExprLike, a: ExprLike) -> Expr:
     """x ** a: an int exponent 0..POWI_MAX is exact repeated multiplication (``powi``), a
     negative int one the reciprocal 1 / x ** -a, any other exponent ``pow`` (x >= 0)."""
+    vec = _shaped((x, a))
+    if vec is not None:
+        return vec.apply(power, (x, a), "pow()")
     base = _wrap(x, "pow()")
     if isinstance(a, Expr):
         return Op("pow", (base, a))
@@ -309,11 +342,17 @@ def power(x: ExprLike, a: ExprLike) -> Expr:
 
 def spow(x: ExprLike, a: ExprLike) -> Expr:
     """|x|^a sign(x) (0 at x = 0): the odd power e^(q/p) of terminal sliding surfaces."""
+    vec = _shaped((x, a))
+    if vec is not None:
+        return vec.apply(spow, (x, a), "spow()")
     return Op("spow", (_wrap(x, "spow()"), _wrap(a, "spow()")))
 
 
 def _f(op: str):
     def fn(*xs: ExprLike) -> Expr:
+        vec = _shaped(xs)
+        if vec is not None:  # element-wise over vectors (min/max of one vector: its extreme)
+            return vec.apply(fn, xs, op)
         return Op(op, tuple(_wrap(x, f"{op}()") for x in xs))
 
     fn.__name__ = op
