@@ -549,15 +549,17 @@ def _validate_layout(p: Plan) -> None:
     """Vectors are consecutive elements; C names (``w[3]`` -> ``w_3``) are unique."""
     for section in _SECTIONS:
         elements.layout(f"{section}.names", p.names(section))
-    cnames: dict[str, str] = {}
     signals = [t for s in p.steps for t in (s.target, *(
         (sig for _, sig in s.extra) if isinstance(s, FuzzyStep) else ()))]
-    for name in [*p.names("inputs"), *p.names("parameters"), *p.names("states"), *signals]:
-        elements.check_name("signal.name", name)
-        c = elements.cident(name)
-        if cnames.get(c, name) != name:
-            raise DescriptionError("name", name, f"its C name {c} is also that of {cnames[c]}")
-        cnames[c] = name
+    for names in ([*p.names("inputs"), *p.names("parameters"), *p.names("states"), *signals],
+                  p.names("outputs")):  # the outputs have a struct of their own
+        cnames: dict[str, str] = {}
+        for name in names:
+            elements.check_name("signal.name", name)
+            c = elements.cident(name)
+            if cnames.get(c, name) != name:
+                raise DescriptionError("name", name, f"its C name {c} is also that of {cnames[c]}")
+            cnames[c] = name
 
 
 def _validate(p: Plan) -> None:

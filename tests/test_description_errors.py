@@ -134,6 +134,14 @@ def _do(*fns: Callable[[], Any]) -> Callable[[], Any]:
     return thunk
 
 
+def _do_all(*fns: Callable[[dict], None]) -> Callable[[dict], None]:
+    """Several mutations of a plan dict, in order."""
+    def m(d: dict) -> None:
+        for f in fns:
+            f(d)
+    return m
+
+
 def _c(steps: Callable[[sf.Controller, Any], Any]) -> Callable[[], Any]:
     def thunk() -> Any:
         c, x = ctl()
@@ -465,6 +473,40 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
          r"^linear_surface\.lambdas$"),
         ("switching_phi", _c(lambda c, x: sf.switching(x, "sat")), r"^switching\.phi$"),
         ("switching_kind", _c(lambda c, x: sf.switching(x, "tanh")), r"^switching\.kind$"),
+        # describe/vector.py, the vectors of describe/controller.py, elements.py
+        ("vec_reserved", _c(lambda c, x: (c.parameter("w", [1.0, 2.0]), c.parameter("w_1", 0.0))),
+         r"^parameter\.name$"),
+        ("vec_clash", _c(lambda c, x: (c.parameter("w_1", 0.0), c.parameter("w", [1.0, 2.0]))),
+         r"^parameter\.name$"),
+        ("vec_update_not_state", _c(lambda c, x: c.update(c.parameter("v", [1.0, 2.0]), x)),
+         r"^update\.state$"),
+        ("vec_update_length", _c(lambda c, x: c.update(c.state("w", 0.0, (-1.0, 1.0), shape=(2,)),
+                                                       sf.vector([x, x, x]))), r"^update\[w\]\.rate$"),
+        ("vec_output_name", _c(lambda c, x: (c.parameter("v", [1.0, 2.0]),
+                                             c.output("v", sf.vector([x, x])))), r"^output\.name$"),
+        ("vec_shape", _c(lambda c, x: c.state("w", 0.0, (-1.0, 1.0), shape=(0,))),
+         r"^state\[w\]\.shape$"),
+        ("vec_lengths", _c(lambda c, x: c.parameter("v", [1.0, 2.0], range=([0.0] * 3, 5.0))),
+         r"^parameter\[v\]$"),
+        ("vec_nested", _c(lambda c, x: sf.vector([x, sf.vector([x])])), r"^vector\(\)\[1\]$"),
+        ("vec_empty", lambda: sf.vector([]), r"^vector\(\)$"),
+        ("vec_slice_expr", _c(lambda c, x: c.parameter("v", [1.0, 2.0])[x:]), r"^v\[\.\.\.\]$"),
+        ("vec_slice_empty", _c(lambda c, x: c.parameter("v", [1.0, 2.0])[5:]), r"^v\[5:None\]$"),
+        ("vec_index_expr", _c(lambda c, x: c.parameter("v", [1.0, 2.0])[x]), r"^v\[\.\.\.\]$"),
+        ("vec_index_range", _c(lambda c, x: c.parameter("v", [1.0, 2.0])[7]), r"^v\[7\]$"),
+        ("vec_lengths_op", _c(lambda c, x: c.parameter("v", [1.0, 2.0]) + sf.vector([x, x, x])),
+         r"^operand of \+$"),
+        ("vec_bool", _c(lambda c, x: bool(c.parameter("v", [1.0, 2.0]))), r"^vector v$"),
+        ("vec_mod", _c(lambda c, x: c.parameter("v", [1.0, 2.0]) % 2), r"^vector v$"),
+        ("vec_reduce_scalar", _c(lambda c, x: sf.sum_(x)), r"^sum_\(\)$"),
+        ("vec_dot_lengths", _c(lambda c, x: sf.dot(c.parameter("v", [1.0, 2.0]), [x, x, x])),
+         r"^dot\(\) operands$"),
+        ("vec_norm_ord", _c(lambda c, x: sf.norm(c.parameter("v", [1.0, 2.0]), 3)), r"^norm\(\)\.ord$"),
+        ("vec_matvec_rows", _c(lambda c, x: sf.matvec(5, [x])), r"^matvec\(\) rows$"),
+        ("plan_element_index", PD(_set("inputs/0/name", "x[5000]")), r"^input\.name$"),
+        ("plan_element_layout", PD(_set("inputs/0/name", "x[1]")), r"^inputs\.names$"),
+        ("plan_element_cname", PD(_do_all(_set("inputs/0/name", "k_0"),
+                                          _set("parameters/0/name", "k[0]"))), r"^name$"),
         # describe/controller.py, lower.py
         ("name_reused", _c(lambda c, x: c.parameter("x", 1.0)), r"^parameter\.name$"),
         ("input_start", _c(lambda c, x: c.input("y", start=2.0, range=(0.0, 1.0))), r"^input\[y\]\.start$"),

@@ -347,7 +347,8 @@ def time_value_reference(variables: Sequence[dict[str, Any]]) -> int:
 def _check(variables: Sequence[dict[str, Any]]) -> None:
     names = [v["name"] for v in variables]
     vrs = [v["vr"] for v in variables]
-    for what, seq in (("name", names), ("valueReference", vrs)):
+    # C names too: theta[3] and theta_3 would share SMFC_IDX_theta_3
+    for what, seq in (("name", [cident(n) for n in names]), ("valueReference", vrs)):
         dup = sorted({x for x in seq if seq.count(x) > 1}, key=str)
         if dup:
             raise DescriptionError(f"variables.{what}", dup, "must be unique")

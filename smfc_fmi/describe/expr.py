@@ -352,7 +352,7 @@ def _f(op: str):
     def fn(*xs: ExprLike) -> Expr:
         vec = _shaped(xs)
         if vec is not None:  # element-wise over vectors (min/max of one vector: its extreme)
-            return vec.apply(fn, xs, op)
+            return vec.apply(fn, xs, f"{op}()")
         return Op(op, tuple(_wrap(x, f"{op}()") for x in xs))
 
     fn.__name__ = op

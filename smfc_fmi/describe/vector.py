@@ -89,12 +89,12 @@ class Vec(Shaped):
     @classmethod
     def apply(cls, fn: Callable[..., Expr], args: tuple[object, ...], field: str) -> Any:
         vecs = [a for a in args if isinstance(a, Vec)]
-        if field in ("min", "max") and len(args) == 1:
+        if field in ("min()", "max()") and len(args) == 1:
             return _fold(fn, vecs[0].items)
         n = len(vecs[0])
         for v in vecs:
             if len(v) != n:
-                raise DescriptionError(f"{field} operands", _shapes(args),
+                raise DescriptionError(field, _shapes(args),
                                        "element-wise operations need equal lengths (or a scalar)")
         return Vec([fn(*(a.items[i] if isinstance(a, Vec) else a for a in args))
                     for i in range(n)])

@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from ..describe.experiment import Run  # noqa: E402
+from ..elements import split  # noqa: E402
 from .loop import Trajectory  # noqa: E402
 
 
@@ -19,8 +20,11 @@ def _panels(run: Run, traj: Trajectory) -> list[tuple[str, list[str]]]:
     panels = [(f"{y} and reference", [y, r]) for y, r in run.track.items()]
     panels += [(f"control {u}", [u]) for u in run.control]
     panels.append((f"sliding variable {run.surface}", [run.surface]))
-    rest = [o for o in outs if o not in run.control and o != run.surface]
-    panels += [(o, [o]) for o in rest if o in traj.columns]
+    rest = [o for o in outs if o not in run.control and o != run.surface and o in traj.columns]
+    vectors: dict[str, list[str]] = {}  # the elements of a vector output share one axes
+    for o in rest:
+        vectors.setdefault(split(o)[0], []).append(o)
+    panels += [(base, names) for base, names in vectors.items()]
     return panels
 
 
