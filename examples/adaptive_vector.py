@@ -57,7 +57,7 @@ def controller() -> sf.Controller:
     c.output("u", u, unit="N.m")
     c.output("s", s)
     c.output("e", e, unit="rad")
-    c.output("w", w)
+    c.output("weights", w)
     return c
 
 

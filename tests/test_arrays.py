@@ -283,6 +283,6 @@ def test_adaptive_vector_example_learns_within_bounds() -> None:
     first = float(e[t < period].sum()) * EX.T
     last = float(e[t >= t[-1] - period].sum()) * EX.T
     assert last <= 0.5 * first, (first, last)  # the claim; measured 0.256
-    ws = np.array([traj[f"w[{i}]"] for i in range(EX.N)])
+    ws = np.array([traj[f"weights[{i}]"] for i in range(EX.N)])
     assert np.all(np.abs(ws) <= EX.W_MAX)
     assert float(np.abs(ws).max()) > 5.0  # the weights did learn something
