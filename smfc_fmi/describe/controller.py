@@ -25,7 +25,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from .. import catalog
-from ..elements import MAX_ELEMENTS, cident, element
+from ..elements import MAX_ELEMENTS, check_name, cident, element
 from ..errors import DescriptionError
 from ..plan import Plan, Quantity
 from .checks import finite, identifier, interval, positive
@@ -217,7 +217,7 @@ class Controller:
             return
         if any(o[0] == name for o in self.outputs):
             raise DescriptionError("output.name", name, "already declared as an output")
-        identifier("output.name", name.split("[")[0])
+        check_name("output.name", name)  # a scalar, or an element of a vector output
         kind = self._names.get(name)
         e = self._checked(f"output[{name}]", expr)
         if kind is not None and not (isinstance(e, Ref) and e.name == name):

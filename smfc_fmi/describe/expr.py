@@ -14,7 +14,8 @@ exact repeated multiplication, a negative one its reciprocal, any other exponent
 else Python tries (``%``, ``//``, ``&``, ``if expr:``, ``float(expr)``, ``math.sin(expr)``)
 raises :class:`DescriptionError` naming the expression and the operation; an operation that
 returns an expression (``%``, ...) is reported by the controller call that receives it, with
-its field.
+its field. Vectors of expressions are :mod:`smfc_fmi.describe.vector` (``Shaped`` here: the
+operators and functions of this module defer to it element-wise).
 """
 
 from __future__ import annotations
