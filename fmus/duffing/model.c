@@ -1,0 +1,67 @@
+/* Forced Duffing oscillator (book Example 2.4, eq. 2.74; plants.md section 7) for the shared
+ * FMU core (smfc_fmu_model.h), FMI 2 and 3.
+ *
+ *   x'' + a0 x + a1 x^3 + a2 x' + f0 cos(omega t) = u                                  (2.74)
+ *
+ * The book gives none of a0, a1, a2, f0, omega nor the initial state: the defaults are the
+ * classic double-well values a0 = -1, a1 = 1, a2 = 0.25, f0 = 0.3, omega = 1 (assumed).
+ * With u = 0, a2 = 0, f0 = 0, E = 1/2 x'^2 + 1/2 a0 x^2 + 1/4 a1 x^4 is conserved; with
+ * a2 > 0, E' = -a2 x'^2.
+ * doStep(t, h): classical RK4 in equal substeps <= dt_max, u held (smfc_plant_rk4.h).
+ */
+#include <math.h>
+
+#include "smfc_fmu_model.h"
+#include "smfc_fmu_config.h"
+#include "smfc_plant_rk4.h"
+
+struct ModelData {
+    double v[SMFC_FMU_N_VARS]; /* every variable, by SMFC_IDX_ (outputs by model_evaluate) */
+    double x[2];               /* state: x, x' */
+};
+
+const size_t model_data_size = sizeof(struct ModelData);
+
+void model_reset(ModelData *m)
+{
+    m->x[0] = 0.0;
+    m->x[1] = 0.0;
+}
+
+void model_set_real(ModelData *m, size_t index, double value)
+{
+    m->v[index] = value;
+}
+
+double model_get_real(const ModelData *m, size_t index)
+{
+    return m->v[index];
+}
+
+void model_start(ModelData *m, double t_start)
+{
+    (void)t_start;
+    m->x[0] = m->v[SMFC_IDX_x0];
+    m->x[1] = m->v[SMFC_IDX_dx0];
+}
+
+void model_evaluate(ModelData *m, double t)
+{
+    (void)t;
+    m->v[SMFC_IDX_x] = m->x[0];
+    m->v[SMFC_IDX_dx] = m->x[1];
+}
+
+/* (2.74) solved for x'' */
+static void deriv(const ModelData *m, double t, const double *x, double *dx)
+{
+    double spring = m->v[SMFC_IDX_a0] * x[0] + m->v[SMFC_IDX_a1] * x[0] * x[0] * x[0];
+    double forcing = m->v[SMFC_IDX_f0] * cos(m->v[SMFC_IDX_omega] * t);
+    dx[0] = x[1];
+    dx[1] = m->v[SMFC_IDX_u] - spring - m->v[SMFC_IDX_a2] * x[1] - forcing;
+}
+
+smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message)
+{
+    return smfc_rk4_advance(m, deriv, 2, m->x, t, h, m->v[SMFC_IDX_dt_max], message);
+}
