@@ -6,7 +6,8 @@ The public API, ``import smfc_fmi as sf``:
   ``sf.MamdaniSystem``, ``sf.IT2MamdaniSystem``, ``sf.Variable``, ``sf.Rule``, ``sf.Not``,
   ``sf.grid_rules``, ``sf.Linear``, the membership functions (``sf.Triangle``,
   ``sf.Gaussian``, ``sf.IT2GaussianMean``, ...), the expression helpers (``sf.abs_``,
-  ``sf.sign``, ``sf.sat``, ``sf.sin``, ...), ``sf.adaptive_gain``, ``sf.linear_surface``,
+  ``sf.sign``, ``sf.sat``, ``sf.sin``, ...), ``sf.adaptive_gain``, ``sf.parameter_estimates``,
+  ``sf.linear_surface``, ``sf.surface_coefficients``, ``sf.integral_surface``,
   ``sf.switching``, experiments (``sf.Experiment``, ``sf.Run``, ``sf.Plant``);
 - the plan and the errors: ``sf.Plan``, ``sf.DescriptionError``, ``sf.BuildError``,
   ``sf.SimulationError``, ``sf.SmfcError``;

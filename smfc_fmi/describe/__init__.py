@@ -1,6 +1,6 @@
 """The description layer: validated, immutable building blocks of a controller."""
 
-from .adaptive import adaptive_gain
+from .adaptive import adaptive_gain, parameter_estimates
 from .controller import Controller
 from .expr import (
     abs_,
@@ -55,7 +55,7 @@ from .mf import (
     Trapezoid,
     Triangle,
 )
-from .smc import linear_surface, switching
+from .smc import integral_surface, linear_surface, surface_coefficients, switching
 
 __all__ = [
     "Controller", "adaptive_gain", "FuzzySystem", "IT2FuzzySystem", "IT2MamdaniSystem", "Linear",
@@ -63,7 +63,7 @@ __all__ = [
     "grid_rules", "IT2Elliptic", "IT2GaussianMean", "IT2GaussianSigma", "IT2TriangleCentre",
     "IT2TriangleWidth",
     "Bell", "Gaussian", "LeftShoulder", "RightShoulder", "Sigmoid", "Trapezoid", "Triangle",
-    "linear_surface", "switching",
+    "linear_surface", "switching", "integral_surface", "surface_coefficients", "parameter_estimates",
     "abs_", "clip", "cos", "exp", "maximum", "minimum", "sat", "sign", "sin", "sqrt", "tanh",
     "atan2", "eq", "floor", "ge", "gt", "le", "log", "lt", "ne", "pow", "power", "quantise",
     "round_", "spow", "where",
