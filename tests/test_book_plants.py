@@ -77,11 +77,11 @@ def test_fmi3_build_equals_fmi2(name: str) -> None:
 
 
 # -- cart-pole (plants.md section 5) -------------------------------------------------------------
-def cartpole_energy(x: np.ndarray, m: float = 0.1, mc: float = 1.0, l: float = 1.0,
+def cartpole_energy(x: np.ndarray, m: float = 0.1, mc: float = 1.0, half: float = 1.0,
                     g: float = 9.8) -> np.ndarray:
     a = 1.0 / (m + mc)
-    return 0.5 * m * l * l * x[:, 1] ** 2 * (4 / 3 - m * a * np.cos(x[:, 0]) ** 2) + \
-        m * g * l * np.cos(x[:, 0])
+    return 0.5 * m * half * half * x[:, 1] ** 2 * (4 / 3 - m * a * np.cos(x[:, 0]) ** 2) + \
+        m * g * half * np.cos(x[:, 0])
 
 
 def test_cartpole_equilibria() -> None:
@@ -95,9 +95,9 @@ def test_cartpole_equilibria() -> None:
 def test_cartpole_linearisation_upright() -> None:
     """x2' = 7.888 x1 + 0.7317 u at upright (plants.md: l = 1, open-loop poles +-2.808)."""
     a_fd, b_fd = linearise("cartpole", (0.0, 0.0), 0.0)
-    m, mc, l, g = 0.1, 1.0, 1.0, 9.8
+    m, mc, half, g = 0.1, 1.0, 1.0, 9.8
     alpha = 1 / (m + mc)
-    den = l * (4 / 3 - m * alpha)
+    den = half * (4 / 3 - m * alpha)
     a_exact = np.array([[0.0, 1.0], [g / den, 0.0]])
     b_exact = np.array([0.0, alpha / den])
     assert a_exact[1, 0] == pytest.approx(7.888, abs=5e-4)

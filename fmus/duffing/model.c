@@ -16,40 +16,26 @@
 #include "smfc_plant_rk4.h"
 
 struct ModelData {
-    double v[SMFC_FMU_N_VARS]; /* every variable, by SMFC_IDX_ (outputs by model_evaluate) */
-    double x[2];               /* state: x, x' */
+    double v[SMFC_FMU_N_VARS]; /* every variable by SMFC_IDX_; the state is v[SMFC_IDX_x ...] */
 };
 
-const size_t model_data_size = sizeof(struct ModelData);
+#include "smfc_plant_values.h"
 
-void model_reset(ModelData *m)
-{
-    m->x[0] = 0.0;
-    m->x[1] = 0.0;
-}
-
-void model_set_real(ModelData *m, size_t index, double value)
-{
-    m->v[index] = value;
-}
-
-double model_get_real(const ModelData *m, size_t index)
-{
-    return m->v[index];
-}
+/* the states, and their initial values, are consecutive in plant.json (else this fails) */
+typedef char duffing_layout_check[SMFC_IDX_dx == SMFC_IDX_x + 1 &&
+                                  SMFC_IDX_dx0 == SMFC_IDX_x0 + 1 ? 1 : -1];
 
 void model_start(ModelData *m, double t_start)
 {
     (void)t_start;
-    m->x[0] = m->v[SMFC_IDX_x0];
-    m->x[1] = m->v[SMFC_IDX_dx0];
+    smfc_plant_start(m, SMFC_IDX_x, SMFC_IDX_x0, 2);
 }
 
+/* the outputs are the states themselves */
 void model_evaluate(ModelData *m, double t)
 {
+    (void)m;
     (void)t;
-    m->v[SMFC_IDX_x] = m->x[0];
-    m->v[SMFC_IDX_dx] = m->x[1];
 }
 
 /* (2.74) solved for x'' */
@@ -63,5 +49,6 @@ static void deriv(const ModelData *m, double t, const double *x, double *dx)
 
 smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message)
 {
-    return smfc_rk4_advance(m, deriv, 2, m->x, t, h, m->v[SMFC_IDX_dt_max], message);
+    double *x = &m->v[SMFC_IDX_x];
+    return smfc_rk4_advance(m, deriv, 2, x, t, h, m->v[SMFC_IDX_dt_max], message);
 }

@@ -18,46 +18,26 @@
 #include "smfc_plant_rk4.h"
 
 struct ModelData {
-    double v[SMFC_FMU_N_VARS]; /* every variable, by SMFC_IDX_ (outputs by model_evaluate) */
-    double x[4];               /* state: q1, dq1, q2, dq2 */
+    double v[SMFC_FMU_N_VARS]; /* every variable by SMFC_IDX_; the state is v[SMFC_IDX_q1 ...] */
 };
 
-const size_t model_data_size = sizeof(struct ModelData);
+#include "smfc_plant_values.h"
 
-void model_reset(ModelData *m)
-{
-    size_t i;
-    for (i = 0; i < 4; i++) {
-        m->x[i] = 0.0;
-    }
-}
-
-void model_set_real(ModelData *m, size_t index, double value)
-{
-    m->v[index] = value;
-}
-
-double model_get_real(const ModelData *m, size_t index)
-{
-    return m->v[index];
-}
+/* the states, and their initial values, are consecutive in plant.json (else this fails) */
+typedef char flexible_joint_layout_check[SMFC_IDX_dq2 == SMFC_IDX_q1 + 3 &&
+                                         SMFC_IDX_dq2_0 == SMFC_IDX_q1_0 + 3 ? 1 : -1];
 
 void model_start(ModelData *m, double t_start)
 {
     (void)t_start;
-    m->x[0] = m->v[SMFC_IDX_q1_0];
-    m->x[1] = m->v[SMFC_IDX_dq1_0];
-    m->x[2] = m->v[SMFC_IDX_q2_0];
-    m->x[3] = m->v[SMFC_IDX_dq2_0];
+    smfc_plant_start(m, SMFC_IDX_q1, SMFC_IDX_q1_0, 4);
 }
 
+/* the outputs are the states themselves */
 void model_evaluate(ModelData *m, double t)
 {
+    (void)m;
     (void)t;
-    m->v[SMFC_IDX_q1] = m->x[0];
-    m->v[SMFC_IDX_dq1] = m->x[1];
-    m->v[SMFC_IDX_q2] = m->x[2];
-    m->v[SMFC_IDX_dq2] = m->x[3];
 }
 
 /* (2.56) */
@@ -75,5 +55,6 @@ static void deriv(const ModelData *m, double t, const double *x, double *dx)
 
 smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message)
 {
-    return smfc_rk4_advance(m, deriv, 4, m->x, t, h, m->v[SMFC_IDX_dt_max], message);
+    double *x = &m->v[SMFC_IDX_q1];
+    return smfc_rk4_advance(m, deriv, 4, x, t, h, m->v[SMFC_IDX_dt_max], message);
 }

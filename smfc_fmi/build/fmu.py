@@ -131,7 +131,7 @@ _HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 #: (c_runtime subfolder, file) of each version's layer: the adapter plus the shared core
 _CORE = (("fmu", "smfc_fmu_core.c"), ("fmu", "smfc_fmu_core.h"), ("fmu", "smfc_fmu_model.h"))
 #: headers every plant FMU ships for its model (a plant folder's own file of that name wins)
-_PLANT_HELPERS = ("smfc_plant_rk4.h",)
+_PLANT_HELPERS = ("smfc_plant_rk4.h", "smfc_plant_values.h")
 _LAYER = {2: (("fmi2", "smfc_fmi2.c"), *_CORE), 3: (("fmi3", "smfc_fmi3.c"), *_CORE)}
 _TEMPLATES = tuple(f"fmu/{n}" for n in (
     "modelDescription2.xml.j2", "modelDescription3.xml.j2", "buildDescription.xml.j2",
