@@ -22,7 +22,7 @@ from conftest import ROOT, load_example
 
 from smfc_fmi.sim.loop import Trajectory
 from smfc_fmi.sim.metrics import chattering, reaching_time
-from smfc_fmi.sim.run import cosimulate
+from smfc_fmi.sim.run import cosimulate, sil
 
 pytestmark = pytest.mark.c
 
@@ -117,6 +117,21 @@ def test_ex22_reaching_time_is_s0_over_kk_and_halves(ex22) -> None:
         times[name] = t_r
         assert np.max(np.abs(tr["e"][t >= t_r + 3.0])) <= 1e-3  # then e -> 0 on the surface
     assert times["KK"] / times["KK_doubled"] == pytest.approx(2.0, rel=0.05)
+
+
+def test_ex22_and_ex24_claims_hold_in_fixed_point() -> None:
+    """The same claims with the q16.16 controller (SIL against the plant FMU): reaching times
+    within 1 % of |s(0)| / KK (39.016 s and 19.516 s, as in float64), and the identified
+    Duffing loop within 1e-3 after 10 s with its estimates inside [-1, 1]."""
+    for name, kk in FLEX.RUNS.items():
+        run = FLEX.EXPERIMENT.run(name)
+        tr, _ = sil(run, run.controller.lower(), "q16.16", log=lambda *_: None)
+        t_r = reaching_time(tr.time, tr["s"], FLEX.BOUNDARY)
+        assert t_r == pytest.approx(abs(tr["s"][0]) / kk, rel=0.01), name
+    run = DUFFING.EXPERIMENT.run("identified")
+    tr, _ = sil(run, run.controller.lower(), "q16.16", log=lambda *_: None)
+    assert np.max(np.abs(tr["e"][tr.time >= 10.0])) <= 1e-3
+    assert max(np.max(np.abs(tr[f"a{j}"])) for j in range(3)) <= 1.0
 
 
 # -- Example 2.3 ---------------------------------------------------------------------------------
