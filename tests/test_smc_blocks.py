@@ -92,10 +92,12 @@ def test_parameter_estimates_in_the_reference() -> None:
 
 
 @pytest.mark.c
-@pytest.mark.parametrize("numeric, tol", [("float64", 0.0), ("q16.16", 2.0 ** -18)])
+@pytest.mark.parametrize("numeric, tol", [("float64", 0.0), ("float32", 2e-5),
+                                          ("q16.16", 2.0 ** -18)])
 def test_blocks_in_c_agree_with_the_reference(numeric: str, tol: float) -> None:
-    """The same blocks compiled: float64 equal to the reference to the bit (tol 0), q16.16
-    within 2^-18 on every output (0.043 LSB of Q16.16 measured: the derived formats are finer)."""
+    """The same blocks compiled: float64 equal to the reference to the bit (tol 0), float32
+    within 2e-5 (outputs up to 40: a few ulp), q16.16 within 2^-18 on every output (0.043 LSB
+    of Q16.16 measured: the derived formats are finer)."""
     for plan, rows in ((surface_plan(), surface_rows()),
                        (estimates_plan(), [[1.0 + 0.1 * k, 0.5, 3.0] for k in range(30)])):
         b = batch(plan, np.array(rows), numeric=numeric, compare=True)
