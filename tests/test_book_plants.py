@@ -16,6 +16,7 @@ from scipy.linalg import expm, logm
 
 from smfc_fmi.build.fmu import build_plant_fmu, plant_fmu
 from smfc_fmi.codegen.plant_scaffold import new_plant
+from smfc_fmi.errors import SimulationError
 from smfc_fmi.sim.fmu_component import FmuComponent
 
 pytestmark = pytest.mark.c
@@ -221,3 +222,22 @@ def test_plant_with_its_own_helper_header_wins(tmp_path) -> None:
     fmu = build_plant_fmu("lag", folder=folder, out_dir=tmp_path)
     with zipfile.ZipFile(fmu) as zf:
         assert zf.read("sources/smfc_plant_rk4.h") == b"/* mine */\n"
+
+
+def test_rk4_helper_edges() -> None:
+    """smfc_plant_rk4.h: a step far shorter than dt_max still takes one substep (the state
+    moves by about h x''), and a state that overflows is refused (Discard: the step is not
+    committed), even when only the first state does: q1' = dq1 = 1e308 overflows q1 alone."""
+    fmu = FmuComponent(plant_fmu("duffing"), "short", start_values={"x0": 1.5, "f0": 0.0})
+    try:
+        fmu.do_step(0.0, 1e-13)
+        assert fmu.get(["dx"])[0] == pytest.approx(-(-1.5 + 1.5 ** 3) * 1e-13, rel=1e-6, abs=0.0)
+    finally:
+        fmu.close()
+    fmu = FmuComponent(plant_fmu("flexible_joint"), "overflow", start_values={"dq1_0": 1e308})
+    try:
+        with pytest.raises(SimulationError, match="no longer finite"):
+            fmu.do_step(0.0, 1e-3)
+        assert fmu.get(["q1", "dq1"]) == [0.0, 1e308]  # nothing committed
+    finally:
+        fmu.close()
