@@ -50,8 +50,20 @@ class Spec:
         """The experiment run whose controller lowers to ``plan`` (None without one)."""
         if self.experiment is None:
             return None
-        return next((r for r in self.experiment.runs if plan.name == self.plans[r.name].name),
-                    None)
+        return next((r for r in self.experiment.runs
+                     if isinstance(r, Run) and plan.name == self.plans[r.name].name), None)
+
+
+def run_controllers(exp: Experiment) -> dict[str, Controller]:
+    """The controllers of an experiment: a run's by its name, a system's as ``run.component``."""
+    out: dict[str, Controller] = {}
+    for r in exp.runs:
+        if isinstance(r, Run):
+            out[r.name] = r.controller
+        else:
+            out.update({f"{r.name}.{k}": c for k, c in r.components.items()
+                        if isinstance(c, Controller)})
+    return out
 
 
 def load_spec(path: str | Path) -> Spec:
@@ -71,8 +83,9 @@ def load_spec(path: str | Path) -> Spec:
     mod_spec.loader.exec_module(module)
     exp = getattr(module, "EXPERIMENT", None)
     if isinstance(exp, Experiment):
-        systems = {k: v for r in exp.runs for k, v in r.controller.fuzzy_systems.items()}
-        return Spec(p, exp, {r.name: r.controller.lower() for r in exp.runs}, systems)
+        ctrls = run_controllers(exp)
+        systems = {k: v for c in ctrls.values() for k, v in c.fuzzy_systems.items()}
+        return Spec(p, exp, {k: c.lower() for k, c in ctrls.items()}, systems)
     ctrl = getattr(module, "CONTROLLER", None)
     if isinstance(ctrl, Controller):
         return Spec(p, None, {ctrl.name: ctrl.lower()}, dict(ctrl.fuzzy_systems))

@@ -14,6 +14,7 @@ from ..errors import DescriptionError
 from .checks import identifier, positive
 from .controller import Controller
 from .plant import Plant
+from .system import Source, System, master_name
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,9 +40,12 @@ class Run:
     boundary: float
     control: Sequence[str]
     description: str = ""
+    #: "gauss-seidel" (the exchange ordered by feedthrough) or "jacobi" (see describe/system.py)
+    master: str = "gauss-seidel"
 
     def __post_init__(self) -> None:
         identifier("run.name", self.name)
+        master_name(f"run[{self.name}].master", self.master)
         positive(f"run[{self.name}].stop_time", self.stop_time)
         positive(f"run[{self.name}].boundary", self.boundary)
         c = self.controller
@@ -81,13 +85,25 @@ class Run:
         for pi, co in self.actuate.items():
             p.input(f"run[{self.name}].actuate", pi, units_out[co], f"controller output {co}")
 
+    def system(self) -> System:
+        """This run as a :class:`System` of components ``controller``, ``plant`` and
+        ``references``: the same exchange, step for step."""
+        conns = [*((f"plant.{po}", f"controller.{ci}") for ci, po in self.measure.items()),
+                 *((f"references.{k}", f"controller.{k}") for k in self.references),
+                 *((f"controller.{co}", f"plant.{pi}") for pi, co in self.actuate.items())]
+        return System(self.name, {"controller": self.controller, "plant": self.plant,
+                                  **({"references": Source(self.references)} if self.references
+                                     else {})},
+                      conns, self.stop_time, master=self.master,
+                      description=self.description)
+
 
 @dataclass(frozen=True, eq=False)
 class Experiment:
     """The runs an example file declares, in order."""
 
     name: str
-    runs: Sequence[Run]
+    runs: Sequence[Run | System]
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -102,14 +118,26 @@ class Experiment:
     def with_plant(self, name: str, plant: Plant) -> Experiment:
         """The experiment with ``plant`` in place of every run's plant called ``name`` (the
         wiring is checked again against the new plant)."""
-        names = sorted({r.plant.name for r in self.runs})
+        def plants(r: Run | System) -> list[Plant]:
+            if isinstance(r, Run):
+                return [r.plant]
+            return [c for c in r.components.values() if isinstance(c, Plant)]
+
+        def swapped(r: Run | System) -> Run | System:
+            if isinstance(r, Run):
+                return replace(r, plant=plant) if r.plant.name == name else r
+            comps = {k: plant if isinstance(c, Plant) and c.name == name else c
+                     for k, c in r.components.items()}
+            return replace(r, components=comps) if comps != dict(r.components) else r
+
+        names = sorted({p.name for r in self.runs for p in plants(r)})
         if name not in names:
             raise DescriptionError("plant", name, f"no run of experiment {self.name} uses it; "
                                    f"plants: {names}")
-        runs = [replace(r, plant=plant) if r.plant.name == name else r for r in self.runs]
+        runs = [swapped(r) for r in self.runs]
         return replace(self, runs=runs)
 
-    def run(self, name: str) -> Run:
+    def run(self, name: str) -> Run | System:
         for r in self.runs:
             if r.name == name:
                 return r

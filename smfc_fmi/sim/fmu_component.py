@@ -40,6 +40,8 @@ class FmuComponent:
         self._start_time = float(start_time)
         self.time = self._start_time
         self.warnings = 0
+        #: send :meth:`grid_step` for h (True, fmpy's steps) or h as given (a master's own clock)
+        self.on_grid = True
         #: the last log messages of the FMU: (status, category, message)
         self.messages: deque[tuple[int, str, str]] = deque(maxlen=50)
         self._fmu: Any = None
@@ -243,7 +245,7 @@ class FmuComponent:
     def do_step(self, t: float, h: float) -> None:
         """``doStep(t, h')`` with h' = :meth:`grid_step` (t, h); anything but OK raises
         :class:`SimulationError`."""
-        if h > 0 and math.isfinite(h) and math.isfinite(t):
+        if self.on_grid and h > 0 and math.isfinite(h) and math.isfinite(t):
             h = self.grid_step(t, h)
         if self.fmi_version == 3:
             status = self._do_step(self._c, t, h, True, *self._step_refs)

@@ -20,6 +20,8 @@ class Trajectory:
     """Sampled closed-loop signals: ``time`` and one array per named column."""
 
     columns: dict[str, np.ndarray]
+    #: why a system run ended early (a non-finite signal), None when it ran to the end
+    stopped: str | None = None
 
     @property
     def time(self) -> np.ndarray:

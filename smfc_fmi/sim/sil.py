@@ -99,6 +99,8 @@ class SteppedController:
         self._out_index = {n: i for i, n in enumerate(plan.names("outputs"))}
         self._y: tuple[float, ...] | None = None
         self.flags_seen = 0
+        #: the flags of the last step
+        self.last_flags = 0
         self.no_fire_steps = 0
         self._lockstep = Lockstep(plan.names("outputs"))
         #: (y, y_ref, f, f_ref) of the steps not yet in the lockstep (recorded in bulk)
@@ -126,6 +128,7 @@ class SteppedController:
         if self._y is None:
             y, f = self.impl.step(self.inputs)
             self.flags_seen |= f
+            self.last_flags = f
             self.no_fire_steps += f & 1
             if self.shadow is not None:
                 y_ref, f_ref = self.shadow.step(self.inputs)
