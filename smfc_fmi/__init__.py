@@ -38,6 +38,7 @@ from .describe.experiment import Experiment, Run
 from .describe.fis import FisFile, fis_controller, load_fis, read_fis, write_fis
 from .describe.mf import IT2MembershipFunction, MembershipFunction
 from .describe.plant import Plant
+from .describe.system import Channel, Fault, Noise, Source, System
 from .errors import BuildError, DescriptionError, SimulationError, SmfcError
 from .fuzzy import type_reduce, wm_bounds
 from .plan import FLAG_DOMAIN, FLAG_NO_FIRE, FLAG_NONFINITE, Plan
@@ -52,6 +53,8 @@ if TYPE_CHECKING:
     from .sim.fuzzy_plots import plot_plan, plot_system
     from .sim.pil import pil_run
     from .sim.run import run_experiment
+    from .sim.ssp import export_ssp, run_ssp
+    from .sim.system_master import run_system
     from .sim.sil import Lockstep, SteppedController, reference_controller, sil, sil_controller
     from .sim.sil_tr import c_type_reducer
     from .sim.target import target_report
@@ -70,6 +73,9 @@ _LAZY: dict[str, tuple[str, str]] = {
     "write_c": ("codegen.render", "write_controller"),
     "c_type_reducer": ("sim.sil_tr", "c_type_reducer"),
     "run_experiment": ("sim.run", "run_experiment"),
+    "export_ssp": ("sim.ssp", "export_ssp"),
+    "run_ssp": ("sim.ssp", "run_ssp"),
+    "run_system": ("sim.system_master", "run_system"),
     "pil_run": ("sim.pil", "pil_run"),
     "plot_system": ("sim.fuzzy_plots", "plot_system"),
     "plot_plan": ("sim.fuzzy_plots", "plot_plan"),

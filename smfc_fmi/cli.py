@@ -11,6 +11,7 @@ from pathlib import Path
 import click
 
 import smfc_fmi as sf
+from smfc_fmi.describe.experiment import run_plants
 from smfc_fmi.describe.fis import spec_source
 
 
@@ -45,7 +46,7 @@ def main() -> None:
 @main.command()
 @click.argument("spec", type=click.Path(exists=True, dir_okay=False))
 @click.option("--out", "out", required=True, type=click.Path(file_okay=False),
-              help="output directory (summary.json, CSVs, FMUs, plots)")
+              help="output directory (summary.json, CSVs, FMUs, plots; for an .ssp: its CSV)")
 @click.option("--run", "runs", multiple=True, help="run only these runs (repeatable)")
 @click.option("--numeric", "numerics", multiple=True, type=click.Choice(list(sf.NUMERICS)),
               help="SIL numerics (repeatable; default: every numeric the controller supports)")
@@ -55,9 +56,20 @@ def main() -> None:
 @click.option("--plant", "plants", multiple=True, metavar="NAME=PATH",
               help="use the FMU (or plant folder) PATH in place of the plant NAME, with the same "
                    "parameters and start values (repeatable)")
+@click.option("--jacobi", is_flag=True,
+              help="co-simulate with the Jacobi master (every input from the previous macro "
+                   "step, as masters that step FMUs in parallel) instead of Gauss-Seidel")
 def run(spec: str, out: str, runs: tuple[str, ...], numerics: tuple[str, ...],
-        no_plots: bool, pil: bool, plants: tuple[str, ...]) -> None:
-    """Run every closed loop SPEC declares: co-simulation of the FMUs and SIL of the C code."""
+        no_plots: bool, pil: bool, plants: tuple[str, ...], jacobi: bool) -> None:
+    """Run every closed loop SPEC declares: co-simulation of the FMUs and SIL of the C code.
+    SPEC may also be an SSP package (.ssp): the project's master runs it (Gauss-Seidel from
+    the FMUs' declared dependencies, or --jacobi) and writes its CSV."""
+    if Path(spec).suffix.lower() == ".ssp":
+        traj = sf.run_ssp(spec, "jacobi" if jacobi else "gauss-seidel")
+        Path(out).mkdir(parents=True, exist_ok=True)
+        csv_path = traj.write_csv(Path(out) / f"{Path(spec).stem}.csv")
+        _log(f"{spec}: {len(traj.time)} rows in {csv_path}")
+        return
     s = sf.load_spec(spec)
     if s.experiment is None:
         raise click.UsageError(f"{spec} declares no EXPERIMENT to run")
@@ -66,12 +78,28 @@ def run(spec: str, out: str, runs: tuple[str, ...], numerics: tuple[str, ...],
         name, sep, path = item.partition("=")
         if not sep or not name or not path:
             raise click.BadParameter(f"{item!r}: expected NAME=PATH", param_hint="--plant")
-        old = next((r.plant for r in exp.runs if r.plant.name == name), None)
+        old = next((p for r in exp.runs for p in run_plants(r) if p.name == name), None)
         new = sf.Plant.at(path, old.parameters if old else None, old.start if old else None)
         exp = exp.with_plant(name, new)
     summary = sf.run_experiment(exp, Path(out), numerics or sf.NUMERICS,
-                                list(runs) or None, log=_log, plots=not no_plots, pil=pil)
+                                list(runs) or None, log=_log, plots=not no_plots, pil=pil,
+                                master="jacobi" if jacobi else None)
     click.echo(json.dumps({"runs": summary["runs"]}, indent=2, sort_keys=True))
+
+
+@main.command()
+@click.argument("spec", type=click.Path(exists=True, dir_okay=False))
+@click.option("--run", "run_name", required=True, help="the run or system to export")
+@click.option("--out", "out", required=True, type=click.Path(dir_okay=False), help="X.ssp")
+def ssp(spec: str, run_name: str, out: str) -> None:
+    """Export a run or system of SPEC as an SSP 1.0 package (FMI 2 FMUs, connections,
+    parameters; sources and channels as tabulated source FMUs)."""
+    s = sf.load_spec(spec)
+    if s.experiment is None:
+        raise click.UsageError(f"{spec} declares no EXPERIMENT")
+    r = s.experiment.run(run_name)
+    path = sf.export_ssp(r if isinstance(r, sf.System) else r.system(), out)
+    _log(f"{run_name}: {path}")
 
 
 @main.command()

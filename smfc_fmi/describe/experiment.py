@@ -98,6 +98,13 @@ class Run:
                       description=self.description)
 
 
+def run_plants(r: Run | System) -> list[Plant]:
+    """The plants of a run or a system."""
+    if isinstance(r, Run):
+        return [r.plant]
+    return [c for c in r.components.values() if isinstance(c, Plant)]
+
+
 @dataclass(frozen=True, eq=False)
 class Experiment:
     """The runs an example file declares, in order."""
@@ -118,11 +125,6 @@ class Experiment:
     def with_plant(self, name: str, plant: Plant) -> Experiment:
         """The experiment with ``plant`` in place of every run's plant called ``name`` (the
         wiring is checked again against the new plant)."""
-        def plants(r: Run | System) -> list[Plant]:
-            if isinstance(r, Run):
-                return [r.plant]
-            return [c for c in r.components.values() if isinstance(c, Plant)]
-
         def swapped(r: Run | System) -> Run | System:
             if isinstance(r, Run):
                 return replace(r, plant=plant) if r.plant.name == name else r
@@ -130,7 +132,7 @@ class Experiment:
                      for k, c in r.components.items()}
             return replace(r, components=comps) if comps != dict(r.components) else r
 
-        names = sorted({p.name for r in self.runs for p in plants(r)})
+        names = sorted({p.name for r in self.runs for p in run_plants(r)})
         if name not in names:
             raise DescriptionError("plant", name, f"no run of experiment {self.name} uses it; "
                                    f"plants: {names}")

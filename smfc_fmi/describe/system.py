@@ -424,9 +424,17 @@ class System:
         """Input port of ``comp`` -> the 'src.port' feeding it."""
         return {d.split(".")[1]: s for s, d in self.connections if d.split(".")[0] == comp}
 
-    def labelled(self, what: str) -> dict[str, object]:
-        """``track``, ``surfaces`` or ``control`` as label -> value."""
-        return _labelled(what, getattr(self, what))
+    def tracks(self) -> dict[str, tuple[str, str]]:
+        """label -> (plant output, reference) ports."""
+        out = {}
+        for k, v in _labelled("track", self.track).items():
+            assert isinstance(v, (tuple, list))  # checked at description time
+            out[k] = (str(v[0]), str(v[1]))
+        return out
+
+    def ports_of(self, what: str) -> dict[str, str]:
+        """``surfaces`` or ``control`` as label -> port."""
+        return {k: str(v) for k, v in _labelled(what, getattr(self, what)).items()}
 
     def with_master(self, master: str) -> System:
         return replace(self, master=master)

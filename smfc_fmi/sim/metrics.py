@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from ..describe.experiment import Run
+from ..describe.system import System
 from .loop import Trajectory
 
 
@@ -27,6 +28,27 @@ def iae(t: np.ndarray, e: np.ndarray) -> float:
 def chattering(t: np.ndarray, u: np.ndarray) -> float:
     """Total variation of u per second."""
     return float(np.sum(np.abs(np.diff(u))) / (t[-1] - t[0]))
+
+
+def _finite(out: dict[str, float | None]) -> dict[str, float | None]:
+    return {k: None if v is not None and not math.isfinite(v) else v for k, v in out.items()}
+
+
+def summarize_system(system: System, traj: Trajectory) -> dict[str, float | None]:
+    """The metrics of :func:`summarize` for every labelled track, surface and control of a
+    system, each suffixed ``_<label>`` (``iae_theta1``, ``reaching_time_s2``, ...)."""
+    t = traj.time
+    out: dict[str, float | None] = {}
+    for label, (y, r) in system.tracks().items():
+        e = traj[y] - traj[r]
+        out[f"iae_{label}"] = iae(t, e)
+        out[f"final_abs_error_{label}"] = float(abs(e[-1]))
+    for label, port in system.ports_of("surfaces").items():
+        out[f"reaching_time_{label}"] = reaching_time(t, traj[port], system.boundary_of(label))
+    for label, port in system.ports_of("control").items():
+        out[f"chattering_{label}"] = chattering(t, traj[port])
+        out[f"max_abs_u_{label}"] = float(np.max(np.abs(traj[port])))
+    return _finite(out)
 
 
 def summarize(run: Run, traj: Trajectory) -> dict[str, float | None]:

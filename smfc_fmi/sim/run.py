@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import shutil
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,7 @@ import numpy as np
 from ..backends import NUMERICS, get
 from ..build.fmu import controller_fmu
 from ..describe.experiment import Experiment, Run
+from ..describe.system import System
 from ..errors import DescriptionError
 from ..plan import Plan
 from ..target.build import TARGET_NUMERICS
@@ -24,6 +26,7 @@ from .pil import pil_summary
 from .plant import copy_plant_fmu, plant_component
 from .plots import plot_comparison, plot_run
 from .sil import sil_controller
+from .system_run import run_by_system, system_entry
 
 Log = Callable[[str], None]
 
@@ -43,6 +46,8 @@ def _progress(log: Log, label: str) -> Callable[[float], None]:
 def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print) -> Trajectory:
     """Controller FMU + plant FMU in the closed-loop master (fmpy FMU classes); both FMUs come
     from the build cache and are copied to ``fmu_dir``."""
+    if run.master == "jacobi":
+        return run_by_system(run, fmu_dir)
     ctrl_path = fmu_dir / f"{plan.name}.fmu"
     shutil.copyfile(controller_fmu(plan), ctrl_path)
     plant_path = copy_plant_fmu(run.plant, fmu_dir)
@@ -86,7 +91,7 @@ def unsupported(plan: Plan, numeric: str) -> str | None:
 
 def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = NUMERICS,
                    only: Sequence[str] | None = None, log: Log = print,
-                   plots: bool = True, pil: bool = False) -> dict:
+                   plots: bool = True, pil: bool = False, master: str | None = None) -> dict:
     """Run ``exp`` (or the runs named in ``only``); write everything under ``out`` (the PNG
     plots only with ``plots``). With ``pil`` each run of a target numeric (q16.16, float32) is
     also run processor-in-the-loop (``summary["pil"][run][numeric]``, :func:`.pil.pil_summary`).
@@ -95,15 +100,23 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
     of ``numerics`` the controller supports (``summary["sil"][run][numeric]``, with its own
     metrics); a numeric the controller cannot be rendered in is reported as skipped.
     The plots of every fuzzy system of a run's controller go to ``fuzzy/<run>/``.
+    ``master`` ("gauss-seidel" or "jacobi") overrides every run's master; a
+    :class:`~smfc_fmi.describe.system.System` entry runs through :func:`.system_run.system_entry`.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     fmu_dir = out / "fmus"
     fmu_dir.mkdir(exist_ok=True)
     runs = [exp.run(n) for n in only] if only else list(exp.runs)
+    if master is not None:
+        runs = [r.with_master(master) if isinstance(r, System) else replace(r, master=master)
+                for r in runs]
     summary: dict = {"experiment": exp.name, "runs": {}, "sil": {}, **({"pil": {}} if pil else {})}
     done: dict[str, tuple[Run, Trajectory]] = {}
     for run in runs:
+        if isinstance(run, System):
+            summary["runs"][run.name], summary["sil"][run.name] = system_entry(run, out, fmu_dir, log)
+            continue
         plan = run.controller.lower()
         log(f"[{run.name}] controller {plan.name} (plan {plan.digest[:12]})")
         (out / f"{run.name}_plan.json").write_text(plan.json)

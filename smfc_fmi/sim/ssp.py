@@ -99,7 +99,7 @@ def ssd_document(system: System) -> ET.ElementTree:
             "startElement": sc, "startConnector": sp, "endElement": dc, "endConnector": dp})
     exp = ET.SubElement(root, _q("ssd", "DefaultExperiment"),
                         {"startTime": "0.0", "stopTime": repr(float(system.stop_time))})
-    notes = ET.SubElement(exp, _q("ssc", "Annotations"))
+    notes = ET.SubElement(exp, _q("ssd", "Annotations"))
     note = ET.SubElement(notes, _q("ssc", "Annotation"), {"type": "com.opensimulationplatform"})
     algo = ET.SubElement(note, _q("osp", "Algorithm"))
     ET.SubElement(algo, _q("osp", "FixedStepAlgorithm"), {"baseStepSize": repr(float(system.step or 0.0))})
