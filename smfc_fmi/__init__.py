@@ -53,10 +53,10 @@ if TYPE_CHECKING:
     from .sim.fuzzy_plots import plot_plan, plot_system
     from .sim.pil import pil_run
     from .sim.run import run_experiment
-    from .sim.ssp import export_ssp, run_ssp
-    from .sim.system_master import run_system
     from .sim.sil import Lockstep, SteppedController, reference_controller, sil, sil_controller
     from .sim.sil_tr import c_type_reducer
+    from .sim.ssp import export_ssp, run_ssp
+    from .sim.system_master import run_system
     from .sim.target import target_report
     from .spec_file import Spec, load_spec
     from .target.build import MCUS, TARGET_NUMERICS
@@ -109,7 +109,8 @@ def __dir__() -> list[str]:
 __all__ = [
     *_describe.__all__,
     "__version__", "build_fmu", "build_plant_fmu", "BuildError", "c_type_reducer",
-    "DescriptionError", "Experiment", "fis_controller", "FisFile", "FLAG_DOMAIN", "FLAG_NO_FIRE",
+    "Channel", "DescriptionError", "Experiment", "export_ssp", "Fault", "Noise", "run_ssp",
+    "run_system", "Source", "System", "fis_controller", "FisFile", "FLAG_DOMAIN", "FLAG_NO_FIRE",
     "FLAG_NONFINITE", "FMU_NUMERICS", "IT2MembershipFunction", "load_fis", "load_spec", "Lockstep",
     "MCUS", "MembershipFunction", "new_plant", "NUMERICS", "pil_run", "PLATFORMS", "Plan", "Plant",
     "plant_fmu",

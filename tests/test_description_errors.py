@@ -319,6 +319,64 @@ MD1 = ('<?xml version="1.0"?><fmiModelDescription fmiVersion="1.0" modelName="o"
        '<ModelVariables/></fmiModelDescription>')
 
 
+# -- systems (describe/system.py, build/source_fmu.py, sim/ssp.py) --------------------------------
+def _gain_ctrl(name: str = "k", unit: str = "") -> sf.Controller:
+    c = sf.Controller(name, sample_time=0.5)
+    c.output("y", 2.0 * c.input("x", unit=unit))
+    return c
+
+
+def _sys(comps: dict | None = None, conns: Any = None, stop: float = 1.0, **kw: Any
+         ) -> Callable[[], Any]:
+    """A System of a controller k, the pendulum p and a source r (``comps`` added)."""
+    def thunk() -> Any:
+        base = {"k": _gain_ctrl(), "p": sf.Plant("pendulum"), "r": sf.Source({"w": math.cos})}
+        return sf.System("s", {**base, **(comps or {})},
+                         [("p.theta", "k.x")] if conns is None else conns, stop, **kw)
+    return thunk
+
+
+def _slow_ctrl() -> sf.Controller:
+    c = sf.Controller("z", sample_time=0.25)
+    c.output("y", c.input("x"))
+    return c
+
+
+def _export(tmp: Path, **made: Any) -> Callable[[], Any]:
+    """export_ssp of :func:`_sys` with the components ``made`` (callables are called first),
+    each channel fed by p.theta."""
+    def thunk() -> Any:
+        from smfc_fmi.sim.ssp import export_ssp
+        comps = {k: v() if callable(v) else v for k, v in made.items()}
+        conns = [("p.theta", "k.x"), *(("p.theta", f"{n}.in") for n, c in comps.items()
+                                        if isinstance(c, sf.Channel))]
+        return export_ssp(_sys(comps, conns)(), tmp / "x.ssp")
+    return thunk
+
+
+def _csv(tmp: Path, text: str, **kw: Any) -> Callable[[], Any]:
+    def thunk() -> Any:
+        (tmp / "s.csv").write_text(text)
+        return sf.Source.csv(tmp / "s.csv", **kw)
+    return thunk
+
+
+def _ssp_file(tmp: Path, files: dict[str, str] | None) -> Callable[[], Any]:
+    """extract + read an SSP package holding ``files`` (None: not a zip)."""
+    def thunk() -> Any:
+        from smfc_fmi.sim.ssp import extract_ssp, system_from_ssd
+        p = tmp / "p.ssp"
+        if files is None:
+            p.write_text("no zip")
+        else:
+            zip_fmu(p, {k: v.encode() for k, v in files.items()})
+        return system_from_ssd(extract_ssp(p, tmp / "ssp"))
+    return thunk
+
+
+SSD_NS = 'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"'
+
+
 def _existing_plant(tmp: Path) -> Callable[[], Any]:
     def thunk() -> Any:
         (tmp / "p").mkdir(exist_ok=True)
@@ -718,6 +776,64 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("target_sample_time_small", _skeleton(T=5e-9), r"^sample_time$"),
         ("target_numeric", lambda: tb.check_numeric("float64"), r"^numeric$"),
         ("target_mcu", lambda: tb.build_target(_base_plan(), "float32", tmp / "t", mcu="avr"), r"^mcu$"),
+        # describe/system.py
+        ("system_master", _sys(master="parallel"), r"^system\[s\]\.master$"),
+        ("noise_seed", lambda: sf.Noise(1.0, seed=1.5, period=0.1), r"^noise\.seed$"),
+        ("table_order", _csv(tmp, "time,w\n1,1\n0,2\n"), r"^source\.csv\[s\.csv\]\[w\]\.time$"),
+        ("source_empty", lambda: sf.Source({}), r"^source\.outputs$"),
+        ("source_not_fn", lambda: sf.Source({"w": 1.0}), r"^source\.outputs\[w\]$"),
+        ("source_csv_missing", lambda: sf.Source.csv(tmp / "none.csv"), r"^source\.csv$"),
+        ("source_csv_time", _csv(tmp, "t,w\n0,1\n"), r"^source\.csv\[s\.csv\]\.time$"),
+        ("source_csv_column", _csv(tmp, "time,w\n0,1\n", columns=["v"]),
+         r"^source\.csv\[s\.csv\]\.columns$"),
+        ("source_csv_value", _csv(tmp, "time,w\n0,x\n"), r"^source\.csv\[s\.csv\]\[w\]$"),
+        ("fault_value", lambda: sf.Fault(1.0, math.inf), r"^fault\.value$"),
+        ("channel_add", lambda: sf.Channel(add=lambda t: math.nan), r"^channel\.add$"),
+        ("channel_fault", lambda: sf.Channel(fault=1.0), r"^channel\.fault$"),
+        ("system_port_syntax", _sys(conns=[("ptheta", "k.x")]), r"^system\[s\]\.connections$"),
+        ("system_port_component", _sys(conns=[("q.theta", "k.x")]), r"^system\[s\]\.connections$"),
+        ("system_no_component", lambda: sf.System("s", {}, [], 1.0), r"^system\[s\]\.components$"),
+        ("system_component_type", _sys({"z": 1.0}), r"^system\[s\]\.components\[z\]$"),
+        ("system_param_controller", _sys(parameters={"k.gain": 1.0}),
+         r"^system\[s\]\.parameters$"),
+        ("system_param_source", _sys(parameters={"r.w": 1.0}), r"^system\[s\]\.parameters$"),
+        ("system_pair", _sys(conns=[("p.theta", "k.x", "x")]), r"^system\[s\]\.connections$"),
+        ("system_not_output", _sys(conns=[("p.nope", "k.x")]), r"^system\[s\]\.connections$"),
+        ("system_not_input", _sys(conns=[("p.theta", "k.nope")]), r"^system\[s\]\.connections$"),
+        ("system_fed_twice", _sys(conns=[("p.theta", "k.x"), ("p.dtheta", "k.x")]),
+         r"^system\[s\]\.connections$"),
+        ("system_units", _sys({"k": _gain_ctrl(unit="m")}), r"^system\[s\]\.connections$"),
+        ("system_unconnected", _sys(conns=[]), r"^system\[s\]\.connections$"),
+        ("system_output_kind", _sys(surfaces={"s": "p.theta"}, boundary=1.0),
+         r"^system\[s\]\.surfaces/control\[s\]$"),
+        ("system_track_pair", _sys(track={"e": "p.theta"}), r"^system\[s\]\.track\[e\]$"),
+        ("system_boundary", _sys(surfaces={"s1": "k.y"}, boundary={"s2": 1.0}),
+         r"^system\[s\]\.boundary$"),
+        ("system_step_needed", _sys({"z": _slow_ctrl()}, [("p.theta", "k.x"), ("p.theta", "z.x")]),
+         r"^system\[s\]\.step$"),
+        ("system_step_equal", _sys(step=0.25), r"^system\[s\]\.step$"),
+        ("system_stop", _sys(stop=1.25), r"^system\[s\]\.stop_time$"),
+        ("system_loop", _sys({"c": sf.Channel(), "d": sf.Channel()},
+              [("p.theta", "k.x"), ("c.out", "d.in"), ("d.out", "c.in")]),
+         r"^system\[s\]\.connections$"),
+        # build/source_fmu.py and sim/ssp.py (all checked before anything is built)
+        ("ssp_fault_nan", _export(tmp, c=sf.Channel(fault=sf.Fault(0.5, math.nan))),
+         r"^system\[s\]\.components\[c\]\.fault$"),
+        ("ssp_source_inf", _export(tmp, q=sf.Source({"w": lambda t: math.inf if t > 0.5 else 0.0})),
+         r"^system\[s\]\.components\[q\]\.outputs\[w\]$"),
+        ("ssp_channel_inf", _export(tmp, c=sf.Channel(add=lambda t: math.inf if t > 0.5 else 0.0)),
+         r"^system\[s\]\.components\[c\]\.add$"),
+        ("ssp_fmi3", _export(tmp, q=lambda: _fmu_plant(tmp, "q3.fmu", _md3())),
+         r"^system\[s\]\.components\[q\]$"),
+        ("ssp_not_zip", _ssp_file(tmp, None), r"^ssp$"),
+        ("ssp_no_ssd", _ssp_file(tmp, {"a.txt": "x"}), r"^ssp$"),
+        ("ssp_no_system", _ssp_file(tmp, {"SystemStructure.ssd":
+                                          f'<ssd:SystemStructureDescription {SSD_NS}/>'}),
+         r"SystemStructure\.ssd$"),
+        ("ssp_no_experiment", _ssp_file(tmp, {"SystemStructure.ssd":
+                                              f'<ssd:SystemStructureDescription {SSD_NS}>'
+                                              '<ssd:System name="s"/></ssd:SystemStructureDescription>'}),
+         r"SystemStructure\.ssd$"),
         # spec_file.py
         ("spec_several", lambda: load_spec(EXAMPLE).plan(), r"^--run$"),
         ("spec_unknown_run", lambda: load_spec(EXAMPLE).plan("nope"), r"^--run$"),

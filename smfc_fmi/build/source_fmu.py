@@ -20,14 +20,23 @@ from ..errors import DescriptionError
 from .fmu import plant_fmu
 
 
-def _tables(system: System, name: str) -> tuple[list[str], list[float] | None, list[list[float]]]:
-    """(outputs, gains or None for a source, offsets per row) of component ``name``."""
+def source_tables(system: System, name: str) -> tuple[list[str], list[float] | None, list[list[float]]]:
+    """(outputs, gains or None for a source, offsets per row) of component ``name``: the
+    signals at t_k = k h; a DescriptionError for what an FMU cannot output (a value that is
+    not finite, a fault holding the last value or giving NaN)."""
     comp = system.components[name]
     h = float(system.step or 0.0)
     times = [k * h for k in range(int(round(system.stop_time / h)) + 1)]
     if isinstance(comp, Source):
         outs = list(comp.outputs)
-        return outs, None, [[float(comp.outputs[o](t)) for o in outs] for t in times]
+        rows = [[float(comp.outputs[o](t)) for o in outs] for t in times]
+        bad = next(((t, o) for t, row in zip(times, rows) for o, v in zip(outs, row)
+                    if not math.isfinite(v)), None)
+        if bad is not None:
+            raise DescriptionError(f"system[{system.name}].components[{name}].outputs[{bad[1]}]",
+                                   f"t = {bad[0]!r}", "is not finite there: a source FMU cannot "
+                                   "output it")
+        return outs, None, rows
     assert isinstance(comp, Channel)
     f = comp.fault
     where = f"system[{system.name}].components[{name}].fault"
@@ -42,14 +51,20 @@ def _tables(system: System, name: str) -> tuple[list[str], list[float] | None, l
             assert f is not None and f.value is not None
             offsets.append([float(f.value)])
         else:
-            offsets.append([float(comp.add(t)) if comp.add is not None else 0.0])
+            v = float(comp.add(t)) if comp.add is not None else 0.0
+            if not math.isfinite(v):
+                raise DescriptionError(f"system[{system.name}].components[{name}].add",
+                                       f"t = {t!r}", "is not finite there: a source FMU cannot "
+                                       "output it")
+            offsets.append([v])
     return ["out"], gains, offsets
 
 
 def source_folder(system: System, name: str, parent: Path) -> Path:
     """Write the plant folder ``parent/<name>/`` of source or channel ``name``."""
-    outs, gains, offsets = _tables(system, name)
+    outs, gains, offsets = source_tables(system, name)
     comp = system.components[name]
+    assert isinstance(comp, (Source, Channel))
     channel = gains is not None
     what = (comp.description or ("a channel: input plus a tabulated signal, then its fault"
                                  if channel else "tabulated signals of time"))
@@ -83,4 +98,4 @@ def source_fmu(system: System, name: str, work: Path) -> Path:
     return plant_fmu(name, folder=source_folder(system, name, work))
 
 
-__all__ = ["source_folder", "source_fmu"]
+__all__ = ["source_folder", "source_fmu", "source_tables"]

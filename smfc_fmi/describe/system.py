@@ -19,7 +19,6 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Union
 
 import numpy as np
 
@@ -117,7 +116,8 @@ class Source:
         names = [c for c in header if c != time] if columns is None else list(columns)
         for c in names:
             if c not in header:
-                raise DescriptionError(f"source.csv[{p.name}].columns", c, f"no such column; header: {header}")
+                raise DescriptionError(f"source.csv[{p.name}].columns", c,
+                                       f"no such column; header: {header}")
 
         def column(c: str) -> list[float]:
             i = header.index(c)
@@ -172,7 +172,7 @@ class Channel:
             raise DescriptionError("channel.fault", self.fault, "expected a Fault")
 
 
-Component = Union[Controller, Plant, Source, Channel]
+Component = Controller | Plant | Source | Channel
 
 
 def plant_feedthrough(plant: Plant) -> set[str]:
@@ -220,7 +220,8 @@ def _port(where: str, text: object, names: Mapping[str, Component]) -> tuple[str
 
 
 def _labelled(where: str, value: Mapping[str, object] | Sequence[str]) -> dict[str, object]:
-    items = dict(value) if isinstance(value, Mapping) else {str(p).replace(".", "_"): p for p in value}
+    items: dict[str, object] = (dict(value) if isinstance(value, Mapping)
+                                else {str(p).replace(".", "_"): p for p in value})
     for k in items:
         identifier(where, k)
     return items
@@ -253,6 +254,8 @@ class System:
     description: str = ""
     #: the exchange order (component names), derived from the feedthrough
     order: tuple[str, ...] = field(init=False, repr=False)
+    #: the connections as ("src.port", "dst.port") pairs
+    links: tuple[tuple[str, str], ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         identifier("system.name", self.name)
@@ -273,6 +276,7 @@ class System:
             else [tuple(p) for p in self.connections]
         object.__setattr__(self, "connections", pairs)
         self._check_connections(comps, pairs)
+        object.__setattr__(self, "links", tuple((str(a), str(b)) for a, b in pairs))
         self._check_outputs(comps)
         object.__setattr__(self, "step", self._macro_step(comps))
         object.__setattr__(self, "order", self._order(comps, pairs))
@@ -422,7 +426,7 @@ class System:
     # -- views ------------------------------------------------------------------------------
     def sources_of(self, comp: str) -> dict[str, str]:
         """Input port of ``comp`` -> the 'src.port' feeding it."""
-        return {d.split(".")[1]: s for s, d in self.connections if d.split(".")[0] == comp}
+        return {d.split(".")[1]: s for s, d in self.links if d.split(".")[0] == comp}
 
     def tracks(self) -> dict[str, tuple[str, str]]:
         """label -> (plant output, reference) ports."""

@@ -19,10 +19,10 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from ..build.fmu import controller_fmu
-from ..build.source_fmu import source_fmu
+from ..build.source_fmu import source_fmu, source_tables
 from ..describe.controller import Controller
 from ..describe.plant import Plant
-from ..describe.system import System, ports
+from ..describe.system import Channel, Source, System, ports
 from ..errors import DescriptionError
 from .loop import Trajectory
 from .plant import plant_fmu_file
@@ -42,15 +42,18 @@ def _q(ns: str, tag: str) -> str:
 
 
 def _fmus(system: System, work: Path) -> dict[str, Path]:
-    """Component name -> its FMI 2 FMU file."""
+    """Component name -> its FMI 2 FMU file (everything checked before anything is built)."""
+    for name, c in system.components.items():
+        if isinstance(c, Plant) and c.interface.fmi_version != "2.0":
+            raise DescriptionError(f"system[{system.name}].components[{name}]", c.fmu_path,
+                                   "is an FMI 3 FMU: an SSP export holds FMI 2 FMUs")
+        if isinstance(c, (Source, Channel)):
+            source_tables(system, name)
     out: dict[str, Path] = {}
     for name, c in system.components.items():
         if isinstance(c, Controller):
             out[name] = controller_fmu(c.lower())
         elif isinstance(c, Plant):
-            if c.interface.fmi_version != "2.0":
-                raise DescriptionError(f"system[{system.name}].components[{name}]", c.fmu_path,
-                                       "is an FMI 3 FMU: an SSP export holds FMI 2 FMUs")
             out[name] = plant_fmu_file(c)
         else:
             out[name] = source_fmu(system, name, work)
@@ -93,7 +96,7 @@ def ssd_document(system: System) -> ET.ElementTree:
                 p_el = ET.SubElement(plist, _q("ssv", "Parameter"), {"name": k})
                 ET.SubElement(p_el, _q("ssv", "Real"), {"value": repr(float(v))})
     connections = ET.SubElement(sys_el, _q("ssd", "Connections"))
-    for src, dst in system.connections:
+    for src, dst in system.links:
         (sc, sp), (dc, dp) = src.split("."), dst.split(".")
         ET.SubElement(connections, _q("ssd", "Connection"), {
             "startElement": sc, "startConnector": sp, "endElement": dc, "endConnector": dp})

@@ -11,9 +11,10 @@ exactly :func:`.loop.closed_loop`.
 Jacobi at t_k: every component's outputs are read (with the inputs set at t_(k-1)), then
 every input is set from them and every component steps: what a master does that steps the
 FMUs in parallel and exchanges afterwards. Its clock counts integer nanoseconds as libcosim's
-does (t_k = k h_ns / 1e9, the step t_(k+1) - t_k), so libcosim gives the same values. Initialisation first propagates values as
-libcosim does: as many rounds of (read all, set all) as there are components, the last of
-them the first macro step's.
+does (t_k = k h_ns / 1e9, the step t_(k+1) - t_k), so libcosim gives the same values. Before
+the first step, as many rounds of (read all, set all) as there are components propagate the
+start values through every chain of feedthrough links (libcosim's initialisation does the
+same); the last round is the first macro step's exchange.
 """
 
 from __future__ import annotations
@@ -31,11 +32,11 @@ from ..describe.controller import Controller
 from ..describe.plant import Plant
 from ..describe.system import Channel, Source, System, ports
 from ..errors import SimulationError
+from ..reference import ReferenceController
 from .component import Component
 from .fmu_component import FmuComponent
 from .loop import Trajectory
 from .plant import copy_plant_fmu, plant_component
-from ..reference import ReferenceController
 from .sil import SteppedController
 
 
