@@ -284,3 +284,42 @@ def test_faults_reach_the_controller(two: System) -> None:
         run_system(replace(two, components=comps, stop_time=1.0), "fmu")
     with pytest.raises(SimulationError, match="Jacobi"):
         run_system(two.with_master("jacobi"), "sil")
+
+
+@pytest.mark.c
+def test_smfc_run_of_a_system(two: System, two_runs: dict, tmp_path: Path) -> None:
+    import json
+
+    from smfc_fmi.describe.experiment import Experiment
+    from smfc_fmi.sim.loop import Trajectory
+    from smfc_fmi.sim.metrics import summarize_system
+    from smfc_fmi.sim.run import run_experiment
+
+    exp = Experiment("e", [two])
+    summary = run_experiment(exp, tmp_path, log=lambda s: None, plots=False)
+    m = summary["runs"]["two_pendulums"]
+    assert m == {**summarize_system(two, two_runs["gs"]), "fmu_vs_sil_max_abs_diff": 0.0}
+    assert json.loads((tmp_path / "summary.json").read_text())["runs"] == summary["runs"]
+    csv = Trajectory.read_csv(tmp_path / "two_pendulums.csv")
+    assert np.array_equal(csv["ctrl2.u"], two_runs["gs"]["ctrl2.u"])
+    assert (tmp_path / "fmus" / "pendulum_conventional.fmu").is_file()
+    j = run_experiment(exp, tmp_path / "j", log=lambda s: None, plots=False, master="jacobi")
+    assert j["runs"]["two_pendulums"] == summarize_system(two, two_runs["jacobi"])
+    assert "skipped" in j["sil"]["two_pendulums"]["float64"]
+
+
+@pytest.mark.c
+def test_jacobi_run_keeps_its_columns(tmp_path: Path) -> None:
+    from smfc_fmi.sim.run import cosimulate
+    from smfc_fmi.sim.system_master import run_system
+
+    run = replace(load_spec(EXAMPLE).experiment.runs[1], stop_time=0.5, master="jacobi")
+    traj = cosimulate(run, run.controller.lower(), tmp_path, log=lambda s: None)
+    sys_traj = run_system(run.system())
+    assert list(traj.columns) == ["time", "theta", "dtheta", "theta_d", "dtheta_d", "ddtheta_d",
+                                  "u", "s", "K"]
+    assert np.array_equal(traj["theta"], sys_traj["plant.theta"])
+    assert np.array_equal(traj["u"], sys_traj["controller.u"])
+    gs = cosimulate(replace(run, master="gauss-seidel"), run.controller.lower(), tmp_path,
+                    log=lambda s: None)
+    assert not np.array_equal(gs["theta"], traj["theta"])
