@@ -145,12 +145,14 @@ EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
 
 
 def example_plans() -> dict:
-    """``"<example>/<run>"`` -> plan of every run of every example."""
+    """``"<example>/<run>"`` -> plan of every run of every example (systems left out: their
+    controllers are those of pendulum_fuzzy_gain)."""
     plans = {}
     for path in EXAMPLES:
         mod = load_example(path)
         for run in mod.EXPERIMENT.runs:
-            plans[f"{path.stem}/{run.name}"] = run.controller.lower()
+            if hasattr(run, "controller"):
+                plans[f"{path.stem}/{run.name}"] = run.controller.lower()
     return plans
 
 
