@@ -45,11 +45,16 @@ def test_order_from_feedthrough(two: System) -> None:
 
 
 def test_parameter_overrides(two: System) -> None:
-    pend2 = two.components["pend2"]
+    pend2 = two.parts["pend2"]
     assert isinstance(pend2, Plant)
     assert pend2.parameters["g"] == 9.81 and pend2.parameters["m"] == 1.5
     assert two.controller_parameters("ctrl2") == {"m_hat": 1.5}
     assert two.controller_parameters("ctrl1") == {}
+    original = two.components["pend2"]
+    assert isinstance(original, Plant) and "g" not in original.parameters  # as given
+    again = replace(two, parameters={"pend2.m": 2.0})
+    p2 = again.parts["pend2"]
+    assert isinstance(p2, Plant) and p2.parameters["m"] == 2.0 and "g" not in p2.parameters
 
 
 def test_algebraic_loop_names_the_cycle() -> None:

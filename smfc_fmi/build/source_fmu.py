@@ -24,7 +24,7 @@ def source_tables(system: System, name: str) -> tuple[list[str], list[float] | N
     """(outputs, gains or None for a source, offsets per row) of component ``name``: the
     signals at t_k = k h; a DescriptionError for what an FMU cannot output (a value that is
     not finite, a fault holding the last value or giving NaN)."""
-    comp = system.components[name]
+    comp = system.parts[name]
     h = float(system.step or 0.0)
     times = [k * h for k in range(int(round(system.stop_time / h)) + 1)]
     if isinstance(comp, Source):
@@ -63,7 +63,7 @@ def source_tables(system: System, name: str) -> tuple[list[str], list[float] | N
 def source_folder(system: System, name: str, parent: Path) -> Path:
     """Write the plant folder ``parent/<name>/`` of source or channel ``name``."""
     outs, gains, offsets = source_tables(system, name)
-    comp = system.components[name]
+    comp = system.parts[name]
     assert isinstance(comp, (Source, Channel))
     channel = gains is not None
     what = (comp.description or ("a channel: input plus a tabulated signal, then its fault"

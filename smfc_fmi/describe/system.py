@@ -256,6 +256,9 @@ class System:
     order: tuple[str, ...] = field(init=False, repr=False)
     #: the connections as ("src.port", "dst.port") pairs
     links: tuple[tuple[str, str], ...] = field(init=False, repr=False)
+    #: the components as run: ``components`` with ``parameters`` applied to the plants
+    #: (``components`` stays as given, so ``replace(system, parameters=...)`` starts afresh)
+    parts: Mapping[str, Component] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         identifier("system.name", self.name)
@@ -270,8 +273,9 @@ class System:
             if not isinstance(c, (Controller, Plant, Source, Channel)):
                 raise DescriptionError(f"{w}.components[{k}]", type(c).__name__,
                                        "expected a Controller, Plant, Source or Channel")
+        object.__setattr__(self, "components", dict(comps))
         comps = self._overridden(comps)
-        object.__setattr__(self, "components", comps)
+        object.__setattr__(self, "parts", comps)
         pairs = list(self.connections.items()) if isinstance(self.connections, Mapping) \
             else [tuple(p) for p in self.connections]
         object.__setattr__(self, "connections", pairs)

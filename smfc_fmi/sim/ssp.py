@@ -43,14 +43,14 @@ def _q(ns: str, tag: str) -> str:
 
 def _fmus(system: System, work: Path) -> dict[str, Path]:
     """Component name -> its FMI 2 FMU file (everything checked before anything is built)."""
-    for name, c in system.components.items():
+    for name, c in system.parts.items():
         if isinstance(c, Plant) and c.interface.fmi_version != "2.0":
             raise DescriptionError(f"system[{system.name}].components[{name}]", c.fmu_path,
                                    "is an FMI 3 FMU: an SSP export holds FMI 2 FMUs")
         if isinstance(c, (Source, Channel)):
             source_tables(system, name)
     out: dict[str, Path] = {}
-    for name, c in system.components.items():
+    for name, c in system.parts.items():
         if isinstance(c, Controller):
             out[name] = controller_fmu(c.lower())
         elif isinstance(c, Plant):
@@ -61,7 +61,7 @@ def _fmus(system: System, work: Path) -> dict[str, Path]:
 
 
 def _parameters(system: System, name: str) -> dict[str, float]:
-    c = system.components[name]
+    c = system.parts[name]
     if isinstance(c, Plant):
         return dict(c.start_values)
     return system.controller_parameters(name) if isinstance(c, Controller) else {}
@@ -74,7 +74,7 @@ def ssd_document(system: System) -> ET.ElementTree:
     sys_el = ET.SubElement(root, _q("ssd", "System"), {"name": system.name,
                                                        "description": system.description})
     elements = ET.SubElement(sys_el, _q("ssd", "Elements"))
-    for name, c in system.components.items():
+    for name, c in system.parts.items():
         comp = ET.SubElement(elements, _q("ssd", "Component"), {
             "name": name, "source": f"resources/{name}.fmu",
             "type": "application/x-fmu-sharedlibrary"})

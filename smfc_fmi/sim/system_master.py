@@ -99,7 +99,7 @@ def open_components(system: System, controllers: str = "fmu", fmu_dir: Path | No
     parameter overrides set before initialisation."""
     out: dict[str, Component] = {}
     try:
-        for name, c in system.components.items():
+        for name, c in system.parts.items():
             if isinstance(c, Controller):
                 out[name] = _controller(system, name, c, controllers, fmu_dir)
             elif isinstance(c, Plant):
@@ -142,7 +142,7 @@ def _controller(system: System, name: str, c: Controller, how: str, fmu_dir: Pat
 
 def _columns(system: System) -> list[tuple[str, list[str]]]:
     """(component, its output ports) in declaration order."""
-    return [(k, list(ports(c)[1])) for k, c in system.components.items()]
+    return [(k, list(ports(c)[1])) for k, c in system.parts.items()]
 
 
 def simulate_system(system: System, comps: Mapping[str, Component],
@@ -157,7 +157,7 @@ def simulate_system(system: System, comps: Mapping[str, Component],
     flagged = [k for k, c in comps.items() if isinstance(c, SteppedController)]
     feeds = {k: [(port, src.split(".")[0], src.split(".")[1])
                  for port, src in system.sources_of(k).items()] for k in comps}
-    through = {k: ports(system.components[k])[2] for k in comps}
+    through = {k: ports(system.parts[k])[2] for k in comps}
     rows: list[list[float]] = []
     stopped: str | None = None
     every = max(1, n // 20)
