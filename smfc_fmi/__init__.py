@@ -39,6 +39,7 @@ from .describe.experiment import Experiment, Run
 from .describe.fis import FisFile, fis_controller, load_fis, read_fis, write_fis
 from .describe.mf import IT2MembershipFunction, MembershipFunction
 from .describe.plant import Plant
+from .describe.system import Channel, Fault, Noise, Source, System
 from .errors import BuildError, DescriptionError, SimulationError, SmfcError
 from .fuzzy import type_reduce, wm_bounds
 from .plan import FLAG_DOMAIN, FLAG_NO_FIRE, FLAG_NONFINITE, Plan
@@ -55,6 +56,8 @@ if TYPE_CHECKING:
     from .sim.run import run_experiment
     from .sim.sil import Lockstep, SteppedController, reference_controller, sil, sil_controller
     from .sim.sil_tr import c_type_reducer
+    from .sim.ssp import export_ssp, run_ssp
+    from .sim.system_master import run_system
     from .sim.target import target_report
     from .spec_file import Spec, load_spec
     from .target.build import MCUS, TARGET_NUMERICS
@@ -71,6 +74,9 @@ _LAZY: dict[str, tuple[str, str]] = {
     "write_c": ("codegen.render", "write_controller"),
     "c_type_reducer": ("sim.sil_tr", "c_type_reducer"),
     "run_experiment": ("sim.run", "run_experiment"),
+    "export_ssp": ("sim.ssp", "export_ssp"),
+    "run_ssp": ("sim.ssp", "run_ssp"),
+    "run_system": ("sim.system_master", "run_system"),
     "pil_run": ("sim.pil", "pil_run"),
     "plot_system": ("sim.fuzzy_plots", "plot_system"),
     "plot_plan": ("sim.fuzzy_plots", "plot_plan"),
@@ -104,7 +110,8 @@ def __dir__() -> list[str]:
 __all__ = [
     *_describe.__all__,
     "__version__", "build_fmu", "build_plant_fmu", "BuildError", "c_type_reducer",
-    "DescriptionError", "Experiment", "fis_controller", "FisFile", "FLAG_DOMAIN", "FLAG_NO_FIRE",
+    "Channel", "DescriptionError", "Experiment", "export_ssp", "Fault", "Noise", "run_ssp",
+    "run_system", "Source", "System", "fis_controller", "FisFile", "FLAG_DOMAIN", "FLAG_NO_FIRE",
     "FLAG_NONFINITE", "FMU_NUMERICS", "IT2MembershipFunction", "load_fis", "load_spec", "Lockstep",
     "MCUS", "MembershipFunction", "new_plant", "NUMERICS", "pil_run", "PLATFORMS", "Plan", "Plant",
     "plant_fmu",
