@@ -686,7 +686,7 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("platforms_unknown", lambda: cross.resolve_platforms("x86_64-linux,win64"), r"^platforms$"),
         ("platforms_none", lambda: cross.resolve_platforms([]), r"^platforms$"),
         # build/fmu.py
-        ("fmu_numeric", lambda: fmu.check_fmu_numeric("q16.16"), r"^numeric$"),
+        ("fmu_numeric", lambda: fmu.check_fmu_numeric("q8.8"), r"^numeric$"),
         ("fmu_f32", lambda: fmu._f32(1e39), r"^Float32 value$"),
         ("fmu_kind", lambda: fmu._variable("v", 1, "input", "fixed"), r"^variable\[v\]$"),
         ("fmu_vr", lambda: fmu._variable("v", -1, "input", "continuous"), r"^variable\[v\]\.valueReference$"),

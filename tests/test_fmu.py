@@ -235,13 +235,14 @@ def test_bad_fmi_version(pendulum_plans: dict, tmp_path: Path) -> None:
 
 @pytest.mark.unit
 @pytest.mark.parametrize("version", VERSIONS)
-def test_fixed_point_fmu_refused_before_compiling(version: int, pendulum_plans: dict,
-                                                  tmp_path: Path) -> None:
-    """No fixed-point FMUs yet: a DescriptionError naming the numeric, never a compiler error."""
+def test_unknown_numeric_fmu_refused_before_compiling(version: int, pendulum_plans: dict,
+                                                      tmp_path: Path) -> None:
+    """An unknown numeric: a DescriptionError naming it, never a compiler error (fixed-point
+    FMUs are built: tests/test_fmu_fixed.py)."""
     with pytest.raises(DescriptionError) as exc:
         fmub.build_controller_fmu(pendulum_plans["fuzzy_gain"], tmp_path / "q.fmu",
-                                  numeric="q16.16", fmi_version=version)
-    assert (exc.value.field, exc.value.value) == ("numeric", "q16.16")
+                                  numeric="q8.8", fmi_version=version)
+    assert (exc.value.field, exc.value.value) == ("numeric", "q8.8")
     assert not (tmp_path / "q.fmu").exists()
 
 

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__ as _version
-from ..backends import FLOAT_NUMERICS, get
+from ..backends import NUMERICS, get
 from ..codegen.jinja import environment
 from ..codegen.render import render_controller, runtime_files
 from ..describe.plant import read_plant_json
@@ -124,8 +124,13 @@ BAD_INPUTS: tuple[tuple[str, str, str], ...] = (
 )
 
 FMI_VERSIONS: tuple[int, ...] = (2, 3)
-#: the numerics a controller FMU is built in (fixed-point FMUs do not exist yet)
-FMU_NUMERICS: tuple[str, ...] = FLOAT_NUMERICS
+#: the numerics a controller FMU is built in (every numeric: a fixed-point FMU converts at its
+#: interface with the host boundary NAME_host.h, as the SIL harness does)
+FMU_NUMERICS: tuple[str, ...] = NUMERICS
+#: the output of a fixed-point controller FMU that exports the SMFC_FLAG_* bits of its step
+FLAGS_OUTPUT = "flags"
+FLAGS_DESCRIPTION = ("SMFC_FLAG_* bits of the last step as a number: 1 no rule fired, 2 an "
+                     "output saturated, 4 an argument outside its domain")
 _HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
             3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 #: (c_runtime subfolder, file) of each version's layer: the adapter plus the shared core
@@ -164,13 +169,16 @@ def _check_version(fmi_version: int) -> int:
 
 
 def check_fmu_numeric(numeric: str) -> str:
-    """``numeric`` if a controller FMU can be built in it, else a DescriptionError naming it
-    (raised before anything is rendered or compiled)."""
-    if get(numeric).fixed:
-        raise DescriptionError("numeric", numeric, f"controller FMUs are built in "
-                               f"{' or '.join(FMU_NUMERICS)}; fixed-point FMUs are not "
-                               "supported yet")
-    return numeric
+    """``numeric`` if a controller FMU can be built in it (every known numeric), else the
+    DescriptionError of :func:`smfc_fmi.backends.get` naming it (before anything is rendered)."""
+    return get(numeric).name
+
+
+def flags_output(numeric: str) -> str | None:
+    """The name of the flags output of a controller FMU in ``numeric``: fixed point only (a
+    saturated output is finite, so nothing else would tell the master; float FMUs discard a
+    step whose output is not finite)."""
+    return FLAGS_OUTPUT if get(numeric).fixed else None
 
 
 def platform_dir(fmi_version: int) -> str:
@@ -327,6 +335,13 @@ def controller_variables(plan: Plan, numeric: str = "float64",
                       description=o.description, dependencies=deps[o.name][0],
                       initial_dependencies=deps[o.name][1], typ=typ)
             for o in plan.outputs]
+    flags = flags_output(numeric)
+    if flags is not None:  # the step evaluates every signal: it depends on every known
+        top = max(q.vr for q in (*ins, *plan.outputs, *plan.parameters, *plan.states))
+        out.append(_variable(flags, top + 1, "output", "discrete", initial="calculated",
+                             description=FLAGS_DESCRIPTION, dependencies=plan.names("inputs"),
+                             initial_dependencies=[q.name for q in (*ins, *plan.parameters,
+                                                                    *plan.states)], typ=typ))
     out += [_variable(q.name, q.vr, "parameter", "tunable" if q.tunable else "fixed",
                       initial="exact", start=q.value, lo=q.min, hi=q.max, unit=q.unit,
                       description=q.description, typ=typ) for q in plan.parameters]
@@ -652,6 +667,7 @@ def build_controller_fmu(plan: Plan, out_path: Path, numeric: str = "float64",
     model_files.update({p.name: p.read_bytes() for p in runtime_files(plan, numeric)})
     model_files["model.c"] = environment().get_template("fmu/fmu_controller_model.c.j2").render(
         name=plan.name, digest=plan.digest, numeric=numeric, fmi_version=version,
+        host_note=get(numeric).host_note, flags_output=flags_output(numeric),
         T=repr(float(plan.sample_time)), inputs=plan.inputs, outputs=plan.outputs,
         params=plan.parameters, states=plan.states).encode()
     description = plan.description or f"controller {plan.name}"
