@@ -93,7 +93,7 @@ def codegen(spec: str, numeric: str, out: str, run_name: str | None) -> None:
 @click.argument("spec", type=click.Path(exists=True, dir_okay=False))
 @click.option("--fmi", "fmi_version", default="2", type=click.Choice(["2", "3"]), show_default=True)
 @click.option("--numeric", default="float64", type=click.Choice(list(sf.NUMERICS)),
-              help=f"{' or '.join(sf.FMU_NUMERICS)} (fixed-point FMUs are refused)")
+              help="q16.16: the fixed-point C, values converted at the interface, output 'flags'")
 @click.option("--out", "out", required=True, type=click.Path(dir_okay=False))
 @click.option("--run", "run_name", default=None, help="controller to export (when SPEC has several)")
 @_PLATFORMS_OPTION

@@ -28,13 +28,13 @@ from smfc_fmi.build import fmu as fmub
 from smfc_fmi.build.cc import SANITIZE_FLAGS
 
 HARNESS = Path(__file__).parent / "harness" / "fmu_harness.c"
-#: sequences per (FMU, FMI version); 4 combinations run
+#: sequences per (FMU, FMI version); 5 combinations run
 EXAMPLES = int(os.environ.get("SMFC_FUZZ_EXAMPLES", "250"))
 TIMEOUT = 60
 SANITIZER_MARKS = ("AddressSanitizer", "LeakSanitizer", "runtime error", "UndefinedBehavior")
 
 
-#: sanitized builds of four FMUs and hypothesis-driven call sequences
+#: sanitized builds of five FMUs and hypothesis-driven call sequences
 pytestmark = pytest.mark.slow
 
 
@@ -222,7 +222,17 @@ def targets(tmp_path_factory: pytest.TempPathFactory, pendulum_plans: dict) -> d
             wd = base / f"{key}{v}"
             wd.mkdir()
             out[(key, v)] = Target(fmu, v, wd)
+    q16 = fmub.build_controller_fmu(pendulum_plans["adaptive_gain"], base / "q2.fmu",
+                                    numeric="q16.16", fmi_version=2)
+    (base / "q16").mkdir()
+    out[("controller-q16.16", 2)] = Target(q16, 2, base / "q16")
     return out
+
+
+#: every target: the plant and the controller (FMI 2 float64, FMI 3 float32) and the FMI 2
+#: q16.16 controller
+KEYS = [("plant", 2), ("controller", 2), ("plant", 3), ("controller", 3),
+        ("controller-q16.16", 2)]
 
 
 FIXED = """\
@@ -289,8 +299,7 @@ def _fixed_script() -> str:
     return FIXED.format(**{f"res{i}": r.encode().hex() for i, r in enumerate(res)})
 
 
-@pytest.mark.parametrize("key", [("plant", 2), ("controller", 2), ("plant", 3),
-                                 ("controller", 3)], ids=lambda k: f"{k[0]}-fmi{k[1]}")
+@pytest.mark.parametrize("key", KEYS, ids=lambda k: f"{k[0]}-fmi{k[1]}")
 def test_fixed_script_under_sanitizers(targets: dict, key: tuple[str, int]) -> None:
     """Every bad call once, in a known order: statuses as documented, no sanitizer report."""
     out = targets[key].run(_fixed_script())
@@ -306,8 +315,7 @@ def test_fixed_script_under_sanitizers(targets: dict, key: tuple[str, int]) -> N
     assert "discarded" not in out
 
 
-@pytest.mark.parametrize("key", [("plant", 2), ("controller", 2), ("plant", 3),
-                                 ("controller", 3)], ids=lambda k: f"{k[0]}-fmi{k[1]}")
+@pytest.mark.parametrize("key", KEYS, ids=lambda k: f"{k[0]}-fmi{k[1]}")
 def test_fuzz_call_sequences(targets: dict, key: tuple[str, int]) -> None:
     target = targets[key]
 
@@ -336,8 +344,7 @@ def _restore_script(t: Target, size: int | None) -> str:
     return "\n".join([*lines, "free 0", get, "step 1 0.004 0.001"]) + "\n"
 
 
-@pytest.mark.parametrize("key", [("plant", 2), ("controller", 2), ("plant", 3),
-                                 ("controller", 3)], ids=lambda k: f"{k[0]}-fmi{k[1]}")
+@pytest.mark.parametrize("key", KEYS, ids=lambda k: f"{k[0]}-fmi{k[1]}")
 def test_restore_and_corrupted_states_under_sanitizers(targets: dict,
                                                        key: tuple[str, int]) -> None:
     """A serialized state restored into a fresh instance steps on in Step Mode; each corrupted

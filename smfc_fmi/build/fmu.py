@@ -53,6 +53,15 @@ the start of a step and records the outputs after it, the value recorded at t_{k
 One doStep executes at most 1e6 controller steps (a longer step is an error and changes
 nothing). Bad inputs: see the status table below."""
 
+#: what a fixed-point controller FMU adds to the sampling convention (its documentation/)
+FIXED_POINT_NOTE = """\
+Fixed point: the C computes in Q formats (numeric.json in sources/ lists them). Every value
+crosses the interface as a double converted by NAME_host.h, as in the software-in-the-loop
+harness: inputs at every step, parameters and states when set (a get of a parameter returns
+the value set). The output flags holds the SMFC_FLAG_* bits of the last step (1 no rule
+fired, 2 an output saturated, 4 an argument outside its domain); a saturated output is finite
+and the step OK (logged)."""
+
 PLANT_NOTES = """\
 The plant integrates with the classical fixed-step RK4 method: doStep(t, h) takes
 n = ceil(h/dt_max - 1e-9) equal substeps with the inputs held. The outputs are states and
@@ -324,8 +333,9 @@ def output_dependencies(plan: Plan) -> dict[str, tuple[list[str], list[str]]]:
 def controller_variables(plan: Plan, numeric: str = "float64",
                          fmi_version: int = 2) -> list[dict[str, Any]]:
     """The FMI variables of a controller FMU, in plan order: inputs, outputs, parameters,
-    states (all read from the plan). FMI 3 FMUs of a float32 controller declare Float32
-    variables; everything else is Float64 (FMI 2: Real)."""
+    states (all read from the plan), and in fixed point the output ``flags`` after the plan's
+    outputs. FMI 3 FMUs of a float32 controller declare Float32 variables; everything else is
+    Float64 (FMI 2: Real)."""
     typ = "Float32" if _check_version(fmi_version) == 3 and numeric == "float32" else "Float64"
     ins = plan.inputs
     out = [_variable(q.name, q.vr, "input", "continuous", start=q.value, lo=q.min, hi=q.max,
@@ -337,7 +347,8 @@ def controller_variables(plan: Plan, numeric: str = "float64",
             for o in plan.outputs]
     flags = flags_output(numeric)
     if flags is not None:  # the step evaluates every signal: it depends on every known
-        top = max(q.vr for q in (*ins, *plan.outputs, *plan.parameters, *plan.states))
+        top = max(max(q.vr for q in (*ins, *plan.parameters, *plan.states)),
+                  max(o.vr for o in plan.outputs))
         out.append(_variable(flags, top + 1, "output", "discrete", initial="calculated",
                              description=FLAGS_DESCRIPTION, dependencies=plan.names("inputs"),
                              initial_dependencies=[q.name for q in (*ins, *plan.parameters,
@@ -674,7 +685,9 @@ def build_controller_fmu(plan: Plan, out_path: Path, numeric: str = "float64",
     return _package(model_identifier=plan.name, model_name=plan.name,
                     guid=controller_guid(plan, numeric, version), description=description,
                     variables=controller_variables(plan, numeric, version),
-                    model_files=model_files, notes=SAMPLING_CONVENTION, out_path=Path(out_path),
+                    model_files=model_files, out_path=Path(out_path),
+                    notes=SAMPLING_CONVENTION + ("\n" + FIXED_POINT_NOTE
+                                                 if flags_output(numeric) else ""),
                     default_experiment={"startTime": 0.0, "stepSize": plan.sample_time}, cc=cc,
                     fmi_version=version, platforms=platforms)
 
@@ -717,7 +730,8 @@ def rebuild_from_sources(fmu_path: Path, out_path: Path, cmake_options: Mapping[
     return Path(out_path)
 
 
-__all__ = ["BAD_INPUTS", "FMI_VERSIONS", "FMU_NUMERICS", "FMU_STATE_NOTE", "LOG_CATEGORIES",
+__all__ = ["BAD_INPUTS", "FIXED_POINT_NOTE", "FLAGS_OUTPUT", "FMI_VERSIONS", "FMU_NUMERICS",
+           "FMU_STATE_NOTE", "LOG_CATEGORIES", "flags_output",
            "SAMPLING_CONVENTION", "bad_inputs_markdown", "build_controller_fmu", "build_plant_fmu", "cache_dir",
            "check_fmu_numeric", "controller_fmu", "controller_guid", "controller_variables",
            "fmi2_headers_dir", "fmi_headers_dir", "guid_from", "output_dependencies", "plant_fmu",

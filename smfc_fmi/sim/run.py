@@ -40,11 +40,14 @@ def _progress(log: Log, label: str) -> Callable[[float], None]:
     return cb
 
 
-def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print) -> Trajectory:
-    """Controller FMU + plant FMU in the closed-loop master (fmpy FMU classes); both FMUs come
-    from the build cache and are copied to ``fmu_dir``."""
-    ctrl_path = fmu_dir / f"{plan.name}.fmu"
-    shutil.copyfile(controller_fmu(plan), ctrl_path)
+def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print,
+               numeric: str = "float64") -> Trajectory:
+    """Controller FMU (in ``numeric``: q16.16 runs the fixed-point C) + plant FMU in the
+    closed-loop master (fmpy FMU classes); both FMUs come from the build cache and are copied to
+    ``fmu_dir``."""
+    ctrl_path = fmu_dir / (f"{plan.name}.fmu" if numeric == "float64"
+                           else f"{plan.name}-{numeric}.fmu")
+    shutil.copyfile(controller_fmu(plan, numeric), ctrl_path)
     plant_path = copy_plant_fmu(run.plant, fmu_dir)
     ctrl = FmuComponent(ctrl_path, "controller")
     plant = plant_component(run.plant, plant_path)
