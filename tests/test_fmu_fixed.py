@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from conftest import EXAMPLE, ROOT
+from conftest import EXAMPLE, ROOT, require_tool
 
 from smfc_fmi.build import fmu as fmub
 from smfc_fmi.build.cffi_build import build_controller
@@ -186,3 +186,9 @@ def test_cli_builds_a_q16_fmu(tmp_path: Path) -> None:
                           cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert validate_fmu(str(out)) == []
+
+
+def test_strict_build_clang(tmp_path: Path, pendulum_plans: dict) -> None:
+    """The q16.16 FMU builds with the strict flags on clang too (gcc: the cached builds)."""
+    fmub.build_controller_fmu(pendulum_plans["fuzzy_gain"], tmp_path / "q.fmu",
+                              numeric="q16.16", cc=require_tool("clang"), fmi_version=2)
