@@ -301,7 +301,7 @@ def test_contraction_pinned_off_in_every_c_file() -> None:
                           if k.endswith(".c")})
     texts["model.c"] = environment().get_template("fmu/fmu_controller_model.c.j2").render(
         name="m", digest="", numeric="float64", fmi_version=2, T="0.001", inputs=[], outputs=[],
-        params=[], states=[])
+        params=[], states=[], host_note="", flags_output=None)
     for name, text in texts.items():
         assert guard in text, name
         assert text.index(guard) < text.index("#include"), name
