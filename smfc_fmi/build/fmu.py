@@ -55,7 +55,7 @@ nothing). Bad inputs: see the status table below."""
 
 #: what a fixed-point controller FMU adds to the sampling convention (its documentation/)
 FIXED_POINT_NOTE = """\
-Fixed point: the C computes in Q formats (numeric.json in sources/ lists them). Every value
+Fixed point: the C computes in Q formats (the NAME_FRAC_* macros of sources/NAME.h). Every value
 crosses the interface as a double converted by NAME_host.h, as in the software-in-the-loop
 harness: inputs at every step, parameters and states when set (a get of a parameter returns
 the value set). The output flags holds the SMFC_FLAG_* bits of the last step (1 no rule
