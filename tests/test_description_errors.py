@@ -39,6 +39,7 @@ from smfc_fmi.codegen.plant_scaffold import new_plant
 from smfc_fmi.describe.fis import fis_text, load_fis, parse_fis
 from smfc_fmi.plan import Plan
 from smfc_fmi.sim import fuzzy_plots
+from smfc_fmi.sim.run import cosimulate
 from smfc_fmi.spec_file import load_spec
 from smfc_fmi.target import build as tb
 from smfc_fmi.target import report
@@ -615,6 +616,9 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("experiment_no_run", lambda: sf.Experiment("e", []), r"^experiment\[e\]\.runs$"),
         ("experiment_dup_runs", lambda: sf.Experiment("e", [_run(), _run()]), r"^experiment\[e\]\.runs$"),
         ("experiment_run", lambda: load_example().EXPERIMENT.run("nope"), r"^run$"),
+        ("cosimulate_jacobi_numeric",
+         lambda: cosimulate(dataclasses.replace(_run(), master="jacobi"), _run().controller.lower(),
+                            tmp, numeric="q16.16"), r"^run\[fuzzy_gain\]\.master$"),
         ("experiment_with_plant", lambda: load_example().EXPERIMENT.with_plant("nope", _run().plant),
          r"^plant$"),
         # describe/plant.py
@@ -804,7 +808,7 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("platforms_unknown", lambda: cross.resolve_platforms("x86_64-linux,win64"), r"^platforms$"),
         ("platforms_none", lambda: cross.resolve_platforms([]), r"^platforms$"),
         # build/fmu.py
-        ("fmu_numeric", lambda: fmu.check_fmu_numeric("q16.16"), r"^numeric$"),
+        ("fmu_numeric", lambda: fmu.check_fmu_numeric("q8.8"), r"^numeric$"),
         ("fmu_f32", lambda: fmu._f32(1e39), r"^Float32 value$"),
         ("fmu_kind", lambda: fmu._variable("v", 1, "input", "fixed"), r"^variable\[v\]$"),
         ("fmu_vr", lambda: fmu._variable("v", -1, "input", "continuous"), r"^variable\[v\]\.valueReference$"),

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__ as _version
-from ..backends import FLOAT_NUMERICS, get
+from ..backends import NUMERICS, get
 from ..codegen.jinja import environment
 from ..codegen.render import render_controller, runtime_files
 from ..describe.plant import read_plant_json
@@ -53,6 +53,15 @@ the start of a step and records the outputs after it, the value recorded at t_{k
 (computed from the inputs at t_k): the one-step delay of co-simulation.
 One doStep executes at most 1e6 controller steps (a longer step is an error and changes
 nothing). Bad inputs: see the status table below."""
+
+#: what a fixed-point controller FMU adds to the sampling convention (its documentation/)
+FIXED_POINT_NOTE = """\
+Fixed point: the C computes in Q formats (the NAME_FRAC_* macros of sources/NAME.h). Every value
+crosses the interface as a double converted by NAME_host.h, as in the software-in-the-loop
+harness: inputs at every step, parameters and states when set (a get of a parameter returns
+the value set). The output flags holds the SMFC_FLAG_* bits of the last step (1 no rule
+fired, 2 an output saturated, 4 an argument outside its domain); a saturated output is finite
+and the step OK (logged)."""
 
 PLANT_NOTES = """\
 The plant integrates with the classical fixed-step RK4 method: doStep(t, h) takes
@@ -125,8 +134,13 @@ BAD_INPUTS: tuple[tuple[str, str, str], ...] = (
 )
 
 FMI_VERSIONS: tuple[int, ...] = (2, 3)
-#: the numerics a controller FMU is built in (fixed-point FMUs do not exist yet)
-FMU_NUMERICS: tuple[str, ...] = FLOAT_NUMERICS
+#: the numerics a controller FMU is built in (every numeric: a fixed-point FMU converts at its
+#: interface with the host boundary NAME_host.h, as the SIL harness does)
+FMU_NUMERICS: tuple[str, ...] = NUMERICS
+#: the output of a fixed-point controller FMU that exports the SMFC_FLAG_* bits of its step
+FLAGS_OUTPUT = "flags"
+FLAGS_DESCRIPTION = ("SMFC_FLAG_* bits of the last step as a number: 1 no rule fired, 2 an "
+                     "output saturated, 4 an argument outside its domain")
 _HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
             3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 #: (c_runtime subfolder, file) of each version's layer: the adapter plus the shared core
@@ -167,13 +181,16 @@ def _check_version(fmi_version: int) -> int:
 
 
 def check_fmu_numeric(numeric: str) -> str:
-    """``numeric`` if a controller FMU can be built in it, else a DescriptionError naming it
-    (raised before anything is rendered or compiled)."""
-    if get(numeric).fixed:
-        raise DescriptionError("numeric", numeric, f"controller FMUs are built in "
-                               f"{' or '.join(FMU_NUMERICS)}; fixed-point FMUs are not "
-                               "supported yet")
-    return numeric
+    """``numeric`` if a controller FMU can be built in it (every known numeric), else the
+    DescriptionError of :func:`smfc_fmi.backends.get` naming it (before anything is rendered)."""
+    return get(numeric).name
+
+
+def flags_output(numeric: str) -> str | None:
+    """The name of the flags output of a controller FMU in ``numeric``: fixed point only (a
+    saturated output is finite, so nothing else would tell the master; float FMUs discard a
+    step whose output is not finite)."""
+    return FLAGS_OUTPUT if get(numeric).fixed else None
 
 
 def platform_dir(fmi_version: int) -> str:
@@ -319,8 +336,9 @@ def output_dependencies(plan: Plan) -> dict[str, tuple[list[str], list[str]]]:
 def controller_variables(plan: Plan, numeric: str = "float64",
                          fmi_version: int = 2) -> list[dict[str, Any]]:
     """The FMI variables of a controller FMU, in plan order: inputs, outputs, parameters,
-    states (all read from the plan). FMI 3 FMUs of a float32 controller declare Float32
-    variables; everything else is Float64 (FMI 2: Real)."""
+    states (all read from the plan), and in fixed point the output ``flags`` after the plan's
+    outputs. FMI 3 FMUs of a float32 controller declare Float32 variables; everything else is
+    Float64 (FMI 2: Real)."""
     typ = "Float32" if _check_version(fmi_version) == 3 and numeric == "float32" else "Float64"
     ins = plan.inputs
     out = [_variable(q.name, q.vr, "input", "continuous", start=q.value, lo=q.min, hi=q.max,
@@ -330,6 +348,14 @@ def controller_variables(plan: Plan, numeric: str = "float64",
                       description=o.description, dependencies=deps[o.name][0],
                       initial_dependencies=deps[o.name][1], typ=typ)
             for o in plan.outputs]
+    flags = flags_output(numeric)
+    if flags is not None:  # the step evaluates every signal: it depends on every known
+        top = max(max(q.vr for q in (*ins, *plan.parameters, *plan.states)),
+                  max(o.vr for o in plan.outputs))
+        out.append(_variable(flags, top + 1, "output", "discrete", initial="calculated",
+                             description=FLAGS_DESCRIPTION, dependencies=plan.names("inputs"),
+                             initial_dependencies=[q.name for q in (*ins, *plan.parameters,
+                                                                    *plan.states)], typ=typ))
     out += [_variable(q.name, q.vr, "parameter", "tunable" if q.tunable else "fixed",
                       initial="exact", start=q.value, lo=q.min, hi=q.max, unit=q.unit,
                       description=q.description, typ=typ) for q in plan.parameters]
@@ -659,13 +685,16 @@ def build_controller_fmu(plan: Plan, out_path: Path, numeric: str = "float64",
     model_files.update({p.name: p.read_bytes() for p in runtime_files(plan, numeric)})
     model_files["model.c"] = environment().get_template("fmu/fmu_controller_model.c.j2").render(
         name=plan.name, digest=plan.digest, numeric=numeric, fmi_version=version,
+        host_note=get(numeric).host_note, flags_output=flags_output(numeric),
         T=repr(float(plan.sample_time)), inputs=plan.inputs, outputs=plan.outputs,
         params=plan.parameters, states=plan.states).encode()
     description = plan.description or f"controller {plan.name}"
     return _package(model_identifier=plan.name, model_name=plan.name,
                     guid=controller_guid(plan, numeric, version), description=description,
                     variables=controller_variables(plan, numeric, version),
-                    model_files=model_files, notes=SAMPLING_CONVENTION, out_path=Path(out_path),
+                    model_files=model_files, out_path=Path(out_path),
+                    notes=SAMPLING_CONVENTION + ("\n" + FIXED_POINT_NOTE
+                                                 if flags_output(numeric) else ""),
                     default_experiment={"startTime": 0.0, "stepSize": plan.sample_time}, cc=cc,
                     fmi_version=version, platforms=platforms)
 
@@ -708,7 +737,8 @@ def rebuild_from_sources(fmu_path: Path, out_path: Path, cmake_options: Mapping[
     return Path(out_path)
 
 
-__all__ = ["BAD_INPUTS", "FMI_VERSIONS", "FMU_NUMERICS", "FMU_STATE_NOTE", "LOG_CATEGORIES",
+__all__ = ["BAD_INPUTS", "FIXED_POINT_NOTE", "FLAGS_OUTPUT", "FMI_VERSIONS", "FMU_NUMERICS",
+           "FMU_STATE_NOTE", "LOG_CATEGORIES", "flags_output",
            "SAMPLING_CONVENTION", "bad_inputs_markdown", "build_controller_fmu", "build_plant_fmu", "cache_dir",
            "check_fmu_numeric", "controller_fmu", "controller_guid", "controller_variables",
            "fmi2_headers_dir", "fmi_headers_dir", "guid_from", "output_dependencies", "plant_fmu",

@@ -43,13 +43,19 @@ def _progress(log: Log, label: str) -> Callable[[float], None]:
     return cb
 
 
-def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print) -> Trajectory:
-    """Controller FMU + plant FMU in the closed-loop master (fmpy FMU classes); both FMUs come
-    from the build cache and are copied to ``fmu_dir``."""
+def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print,
+               numeric: str = "float64") -> Trajectory:
+    """Controller FMU (in ``numeric``: q16.16 runs the fixed-point C) + plant FMU in the
+    closed-loop master (fmpy FMU classes); both FMUs come from the build cache and are copied to
+    ``fmu_dir``."""
     if run.master == "jacobi":
+        if numeric != "float64":
+            raise DescriptionError(f"run[{run.name}].master", run.master,
+                                   f"a jacobi run co-simulates the float64 FMU, not {numeric}")
         return run_by_system(run, fmu_dir)
-    ctrl_path = fmu_dir / f"{plan.name}.fmu"
-    shutil.copyfile(controller_fmu(plan), ctrl_path)
+    ctrl_path = fmu_dir / (f"{plan.name}.fmu" if numeric == "float64"
+                           else f"{plan.name}-{numeric}.fmu")
+    shutil.copyfile(controller_fmu(plan, numeric), ctrl_path)
     plant_path = copy_plant_fmu(run.plant, fmu_dir)
     ctrl = FmuComponent(ctrl_path, "controller")
     plant = plant_component(run.plant, plant_path)
