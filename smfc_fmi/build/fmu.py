@@ -505,8 +505,12 @@ def _layer_sources(fmi_version: int = 2) -> dict[str, bytes]:
 
 
 def _templates() -> dict[str, bytes]:
-    """The templates an FMU is rendered with (part of every cache key)."""
-    return {n: (templates_dir() / n).read_bytes() for n in _TEMPLATES}
+    """The templates an FMU is rendered with and the modules that write its
+    modelDescription.xml and compile it (part of every cache key: an edit of either rebuilds)."""
+    files = {n: (templates_dir() / n).read_bytes() for n in _TEMPLATES}
+    here = Path(__file__).parent
+    files.update({f"smfc_fmi/build/{m}": (here / m).read_bytes() for m in ("fmu.py", "cc.py")})
+    return files
 
 
 def _digest(files: Mapping[str, bytes], *extra: str) -> str:
