@@ -1,0 +1,35 @@
+/* Ball and beam (book Example 1.5, eq. 1.73; plants.md section 3), shared FMU core.
+ *
+ *   x1' = x2,  x2' = B (x1 x4^2 - g sin x3),  x3' = x4,  x4' = u
+ *
+ * x1 = ball position r on the beam, x3 = beam angle theta, u = the beam's angular
+ * acceleration. B = 5/7 (a solid ball) is assumed: the book does not give it. doStep
+ * integrates with RK4 (smfc_plant.h), u held.
+ */
+#include <math.h>
+
+#include "smfc_plant.h"
+
+void model_start(ModelData *m, double t_start)
+{
+    (void)t_start;
+    m->v[SMFC_IDX_r] = m->v[SMFC_IDX_r0];
+    m->v[SMFC_IDX_dr] = m->v[SMFC_IDX_dr0];
+    m->v[SMFC_IDX_theta] = m->v[SMFC_IDX_theta0];
+    m->v[SMFC_IDX_dtheta] = m->v[SMFC_IDX_dtheta0];
+}
+
+static void deriv(const ModelData *m, const double *x, double *dx)
+{
+    const double *v = m->v;
+    dx[0] = x[1];
+    dx[1] = v[SMFC_IDX_B] * (x[0] * x[3] * x[3] - v[SMFC_IDX_g] * sin(x[2]));   /* (1.73) */
+    dx[2] = x[3];
+    dx[3] = v[SMFC_IDX_u];
+}
+
+smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message)
+{
+    (void)t; /* autonomous apart from u */
+    return smfc_plant_rk4(m, deriv, &m->v[SMFC_IDX_r], 4, h, m->v[SMFC_IDX_dt_max], message);
+}
