@@ -41,6 +41,14 @@ from .fuzzy import (
     Variable,
     grid_rules,
 )
+from .fuzzy_blocks import (
+    backward_difference,
+    fuzzy_boundary_layer,
+    fuzzy_sign,
+    fuzzy_sign_ed,
+    incremental_fuzzy_smc,
+    table_4_4_system,
+)
 from .mf import (
     Bell,
     Gaussian,
@@ -64,6 +72,8 @@ __all__ = [
     "IT2TriangleWidth",
     "Bell", "Gaussian", "LeftShoulder", "RightShoulder", "Sigmoid", "Trapezoid", "Triangle",
     "linear_surface", "switching",
+    "backward_difference", "fuzzy_boundary_layer", "fuzzy_sign", "fuzzy_sign_ed",
+    "incremental_fuzzy_smc", "table_4_4_system",
     "abs_", "clip", "cos", "exp", "maximum", "minimum", "sat", "sign", "sin", "sqrt", "tanh",
     "atan2", "eq", "floor", "ge", "gt", "le", "log", "lt", "ne", "pow", "power", "quantise",
     "round_", "spow", "where",
