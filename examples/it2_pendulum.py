@@ -34,20 +34,12 @@ from smfc_fmi.describe import (
 )
 from smfc_fmi.describe.experiment import Experiment, Plant, Run
 from smfc_fmi.describe.fuzzy import grid_rules
+from smfc_fmi.describe.fuzzy_blocks import SINGLETONS_4_4 as SINGLETONS  # Table 4.4's outputs
+from smfc_fmi.describe.fuzzy_blocks import TABLE_4_4  # as printed: rows s, columns ds, NB..PB
 
 T = 1e-3
 LABELS = ("NB", "N", "Z", "P", "PB")
 CENTRES = (-1.0, -0.5, 0.0, 0.5, 1.0)
-
-#: Table 4.4 as printed: rows s = NB..PB, columns ds = NB..PB
-TABLE_4_4 = [
-    ["PB", "P", "PS", "NS", "NS"],
-    ["P", "P", "PS", "NS", "NS"],
-    ["P", "PS", "Z", "NS", "N"],
-    ["PS", "PS", "NS", "N", "N"],
-    ["PS", "PS", "N", "N", "NB"],
-]
-SINGLETONS = {"NB": -1.0, "N": -2 / 3, "NS": -1 / 3, "Z": 0.0, "PS": 1 / 3, "P": 2 / 3, "PB": 1.0}
 
 
 def it2_variable(name: str, n: int = 5, du: float = 0.1, sigma: float = 0.3) -> Variable:

@@ -465,6 +465,13 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
          r"^linear_surface\.lambdas$"),
         ("switching_phi", _c(lambda c, x: sf.switching(x, "sat")), r"^switching\.phi$"),
         ("switching_kind", _c(lambda c, x: sf.switching(x, "tanh")), r"^switching\.kind$"),
+        # describe/fuzzy_blocks.py
+        ("partition_labels", lambda: sf.describe.fuzzy_blocks.partition(["A"]), r"^partition\.labels$"),
+        ("incremental_values", lambda: sf.describe.fuzzy_blocks.incremental_system(values=(1.0,)),
+         r"^incremental_system\.values$"),
+        ("boundary_layer_phi", _c(lambda c, x: sf.fuzzy_boundary_layer(
+            c, x, x, x, s_scale=1.0, chatter_scale=1.0, rate=1.0, u_bounds=(-1.0, 1.0))),
+         r"^fuzzy_boundary_layer\.phi$"),
         # describe/controller.py, lower.py
         ("name_reused", _c(lambda c, x: c.parameter("x", 1.0)), r"^parameter\.name$"),
         ("input_start", _c(lambda c, x: c.input("y", start=2.0, range=(0.0, 1.0))), r"^input\[y\]\.start$"),
