@@ -61,9 +61,10 @@ def test_maglev_fuzzy_boundary_layer_tracks_with_less_chattering(runs) -> None:
 
 def test_double_pendulum_it2_tracks_both_references(runs) -> None:
     """Fig. 4.8: after the 5 s reaching phase both pendulums follow r1 = 0.1 + 0.5 cos(t/10),
-    r2 = -0.1 + 0.5 sin(t/10) within 0.01 rad (measured 0.0038, 0.0040 over 5..30 s) with
-    smooth torques (total variation < 1 N.m/s each); s1 is the Run's surface, s2's reaching
-    time is computed here from the trajectory: both below 0.05 within 0.5 s."""
+    r2 = -0.1 + 0.5 sin(t/10) within 0.01 rad (measured 0.0032, 0.0033 over 5..30 s) with
+    smooth torques (total variation < 1 N.m/s each, measured 0.22, 0.28); s1 is the Run's
+    surface, s2's reaching time is computed here from the trajectory: both below 0.05 within
+    0.5 s (measured 0.151 s, 0.029 s)."""
     traj, summary = runs["double_pendulum_it2/it2_sortfree"]
     th1, r1, th2, r2, u1, u2, t = _after(traj, 5.0, "theta1", "r1", "theta2", "r2", "u1", "u2",
                                          "time")
