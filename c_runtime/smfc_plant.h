@@ -5,8 +5,8 @@
  * defines struct ModelData (v[SMFC_IDX_<name>] holds each variable of plant.json, the states
  * being the outputs), model_data_size, model_reset, model_set_real, model_get_real and
  * model_evaluate (nothing to do: the outputs are the states). The model defines model_start
- * and model_do_step, the latter with smfc_plant_rk4() over the contiguous outputs that are
- * its states.
+ * (with smfc_plant_copy) and model_do_step (with smfc_plant_rk4) over the consecutive outputs
+ * that are its states.
  */
 #ifndef SMFC_PLANT_H
 #define SMFC_PLANT_H
@@ -50,6 +50,17 @@ void model_evaluate(ModelData *m, double t)
 {
     (void)m; /* the outputs are the states */
     (void)t;
+}
+
+/* v[to + i] = v[from + i] for i < n: model_start's copy of the initial-value parameters into
+ * the states (both consecutive and in the same order in plant.json, as smfc_plant_rk4 needs
+ * the states to be). */
+static void smfc_plant_copy(ModelData *m, size_t to, size_t from, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        m->v[to + i] = m->v[from + i];
+    }
 }
 
 /* dx = f(m, x): the derivative of the n states x (inputs and parameters read from m). */

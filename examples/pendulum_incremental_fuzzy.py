@@ -32,10 +32,10 @@ SETPOINT = 0.3
 def controller() -> Controller:
     c = Controller("pendulum_incremental", sample_time=T,
                    description="direct incremental SMFC (4.21, Table 4.3), model-free")
-    theta = c.input("theta", range=(-math.pi, math.pi), unit="rad")
-    dtheta = c.input("dtheta", range=(-50.0, 50.0), unit="rad/s")
-    th_d = c.input("theta_d", range=(-math.pi, math.pi), unit="rad")
-    dth_d = c.input("dtheta_d", range=(-50.0, 50.0), unit="rad/s")
+    angle, rate = ((-math.pi, math.pi), "rad"), ((-50.0, 50.0), "rad/s")
+    theta, dtheta, th_d, dth_d = (c.input(name, range=rng, unit=unit) for name, (rng, unit) in
+                                  (("theta", angle), ("dtheta", rate), ("theta_d", angle),
+                                   ("dtheta_d", rate)))
     lam = c.parameter("lam", 10.0, range=(0.0, 1000.0), description="surface slope (4.11)")
     du_max = c.parameter("du_max", 0.1, range=(0.0, 10.0), unit="N.m",
                          description="largest increment per sample")

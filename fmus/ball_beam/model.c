@@ -12,11 +12,8 @@
 
 void model_start(ModelData *m, double t_start)
 {
-    (void)t_start;
-    m->v[SMFC_IDX_r] = m->v[SMFC_IDX_r0];
-    m->v[SMFC_IDX_dr] = m->v[SMFC_IDX_dr0];
-    m->v[SMFC_IDX_theta] = m->v[SMFC_IDX_theta0];
-    m->v[SMFC_IDX_dtheta] = m->v[SMFC_IDX_dtheta0];
+    (void)t_start; /* the states from their initial values */
+    smfc_plant_copy(m, SMFC_IDX_r, SMFC_IDX_r0, 4);
 }
 
 static void deriv(const ModelData *m, const double *x, double *dx)

@@ -13,9 +13,8 @@
 
 void model_start(ModelData *m, double t_start)
 {
-    (void)t_start;
-    m->v[SMFC_IDX_iL] = m->v[SMFC_IDX_iL0];
-    m->v[SMFC_IDX_vC] = m->v[SMFC_IDX_vC0];
+    (void)t_start; /* the states from their initial values */
+    smfc_plant_copy(m, SMFC_IDX_iL, SMFC_IDX_iL0, 2);
 }
 
 static void deriv(const ModelData *m, const double *x, double *dx)

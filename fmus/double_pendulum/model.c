@@ -14,11 +14,8 @@
 
 void model_start(ModelData *m, double t_start)
 {
-    (void)t_start;
-    m->v[SMFC_IDX_theta1] = m->v[SMFC_IDX_theta1_0];
-    m->v[SMFC_IDX_dtheta1] = m->v[SMFC_IDX_dtheta1_0];
-    m->v[SMFC_IDX_theta2] = m->v[SMFC_IDX_theta2_0];
-    m->v[SMFC_IDX_dtheta2] = m->v[SMFC_IDX_dtheta2_0];
+    (void)t_start; /* the states from their initial values */
+    smfc_plant_copy(m, SMFC_IDX_theta1, SMFC_IDX_theta1_0, 4);
 }
 
 static void deriv(const ModelData *m, const double *x, double *dx)

@@ -13,10 +13,8 @@
 
 void model_start(ModelData *m, double t_start)
 {
-    (void)t_start;
-    m->v[SMFC_IDX_x1] = m->v[SMFC_IDX_x1_0];
-    m->v[SMFC_IDX_x2] = m->v[SMFC_IDX_x2_0];
-    m->v[SMFC_IDX_x3] = m->v[SMFC_IDX_x3_0];
+    (void)t_start; /* the states from their initial values */
+    smfc_plant_copy(m, SMFC_IDX_x1, SMFC_IDX_x1_0, 3);
 }
 
 static void deriv(const ModelData *m, const double *x, double *dx)
