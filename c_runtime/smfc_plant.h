@@ -1,12 +1,19 @@
 /* smfc_plant.h -- what the book's plant models (fmus/<name>/model.c) share: their data as one
  * array of every variable and a fixed-step RK4 integrator with the inputs held.
  *
- * Include it from the model's only .c file, after smfc_fmu_model.h and smfc_fmu_config.h: it
- * defines struct ModelData (v[SMFC_IDX_<name>] holds each variable of plant.json, the states
- * being the outputs), model_data_size, model_reset, model_set_real, model_get_real and
- * model_evaluate (nothing to do: the outputs are the states). The model defines model_start
- * (with smfc_plant_copy) and model_do_step (with smfc_plant_rk4) over the consecutive outputs
- * that are its states.
+ * Include it from the model's only .c file: it defines struct ModelData (v[SMFC_IDX_<name>]
+ * holds each variable of plant.json, the states being outputs), model_data_size, model_reset,
+ * model_set_real, model_get_real and model_evaluate (nothing to do: the outputs are the
+ * states). A model that defines, before the include,
+ *
+ *   SMFC_PLANT_STATE     the SMFC_IDX_ of its first state (the states consecutive outputs)
+ *   SMFC_PLANT_INITIAL   the SMFC_IDX_ of the first initial-value parameter (same order)
+ *   SMFC_PLANT_N_STATES  how many states
+ *
+ * and a parameter dt_max gets model_start (the states from their initial values) and
+ * model_do_step (RK4 over dt_max substeps of its `static void plant_deriv(const ModelData *m,
+ * const double *x, double *dx)`); with SMFC_PLANT_OWN_STEP defined too it writes its own
+ * model_do_step around smfc_plant_step().
  */
 #ifndef SMFC_PLANT_H
 #define SMFC_PLANT_H
@@ -117,5 +124,31 @@ static smfc_model_status smfc_plant_rk4(const ModelData *m, smfc_plant_deriv f, 
     }
     return SMFC_MODEL_OK;
 }
+
+#ifdef SMFC_PLANT_N_STATES
+/* the model's derivative of its SMFC_PLANT_N_STATES states (defined by the model) */
+static void plant_deriv(const ModelData *m, const double *x, double *dx);
+
+void model_start(ModelData *m, double t_start)
+{
+    (void)t_start; /* the states from their initial values */
+    smfc_plant_copy(m, SMFC_PLANT_STATE, SMFC_PLANT_INITIAL, SMFC_PLANT_N_STATES);
+}
+
+/* doStep's work: RK4 of plant_deriv over dt_max substeps, the inputs held */
+static smfc_model_status smfc_plant_step(ModelData *m, double h, const char **message)
+{
+    return smfc_plant_rk4(m, plant_deriv, &m->v[SMFC_PLANT_STATE], SMFC_PLANT_N_STATES, h,
+                          m->v[SMFC_IDX_dt_max], message);
+}
+
+#ifndef SMFC_PLANT_OWN_STEP
+smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message)
+{
+    (void)t; /* autonomous apart from the inputs */
+    return smfc_plant_step(m, h, message);
+}
+#endif
+#endif /* SMFC_PLANT_N_STATES */
 
 #endif /* SMFC_PLANT_H */

@@ -8,25 +8,16 @@
  */
 #include <math.h>
 
+#define SMFC_PLANT_STATE SMFC_IDX_r
+#define SMFC_PLANT_INITIAL SMFC_IDX_r0
+#define SMFC_PLANT_N_STATES 4
 #include "smfc_plant.h"
 
-void model_start(ModelData *m, double t_start)
-{
-    (void)t_start; /* the states from their initial values */
-    smfc_plant_copy(m, SMFC_IDX_r, SMFC_IDX_r0, 4);
-}
-
-static void deriv(const ModelData *m, const double *x, double *dx)
+static void plant_deriv(const ModelData *m, const double *x, double *dx)
 {
     const double *v = m->v;
     dx[0] = x[1];
     dx[1] = v[SMFC_IDX_B] * (x[0] * x[3] * x[3] - v[SMFC_IDX_g] * sin(x[2]));   /* (1.73) */
     dx[2] = x[3];
     dx[3] = v[SMFC_IDX_u];
-}
-
-smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message)
-{
-    (void)t; /* autonomous apart from u */
-    return smfc_plant_rk4(m, deriv, &m->v[SMFC_IDX_r], 4, h, m->v[SMFC_IDX_dt_max], message);
 }

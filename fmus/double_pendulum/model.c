@@ -10,15 +10,12 @@
  */
 #include <math.h>
 
+#define SMFC_PLANT_STATE SMFC_IDX_theta1
+#define SMFC_PLANT_INITIAL SMFC_IDX_theta1_0
+#define SMFC_PLANT_N_STATES 4
 #include "smfc_plant.h"
 
-void model_start(ModelData *m, double t_start)
-{
-    (void)t_start; /* the states from their initial values */
-    smfc_plant_copy(m, SMFC_IDX_theta1, SMFC_IDX_theta1_0, 4);
-}
-
-static void deriv(const ModelData *m, const double *x, double *dx)
+static void plant_deriv(const ModelData *m, const double *x, double *dx)
 {
     const double *v = m->v;
     double k = v[SMFC_IDX_k], r = v[SMFC_IDX_r], j1 = v[SMFC_IDX_J1], j2 = v[SMFC_IDX_J2];
@@ -31,11 +28,4 @@ static void deriv(const ModelData *m, const double *x, double *dx)
     dx[2] = x[3];
     dx[3] = (v[SMFC_IDX_m2] * v[SMFC_IDX_g] * r - spring) / j2 * s2 - offset / j2
             + v[SMFC_IDX_u2] / j2 + spring / j2 * s1;                   /* (4.22), sin x11 */
-}
-
-smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message)
-{
-    (void)t; /* autonomous apart from u1, u2 */
-    return smfc_plant_rk4(m, deriv, &m->v[SMFC_IDX_theta1], 4, h, m->v[SMFC_IDX_dt_max],
-                          message);
 }

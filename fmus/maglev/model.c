@@ -9,15 +9,13 @@
  * doStep integrates with RK4 (smfc_plant.h), u held; a step that ends with x1 <= 0 (the ball
  * at the magnet, where the model is singular) or a non-finite state is discarded.
  */
+#define SMFC_PLANT_STATE SMFC_IDX_x1
+#define SMFC_PLANT_INITIAL SMFC_IDX_x1_0
+#define SMFC_PLANT_N_STATES 3
+#define SMFC_PLANT_OWN_STEP
 #include "smfc_plant.h"
 
-void model_start(ModelData *m, double t_start)
-{
-    (void)t_start; /* the states from their initial values */
-    smfc_plant_copy(m, SMFC_IDX_x1, SMFC_IDX_x1_0, 3);
-}
-
-static void deriv(const ModelData *m, const double *x, double *dx)
+static void plant_deriv(const ModelData *m, const double *x, double *dx)
 {
     const double *v = m->v;
     double c = v[SMFC_IDX_C], l = v[SMFC_IDX_L];
@@ -31,7 +29,7 @@ smfc_model_status model_do_step(ModelData *m, double t, double h, const char **m
 {
     smfc_model_status st;
     (void)t; /* autonomous apart from u */
-    st = smfc_plant_rk4(m, deriv, &m->v[SMFC_IDX_x1], 3, h, m->v[SMFC_IDX_dt_max], message);
+    st = smfc_plant_step(m, h, message);
     if (st == SMFC_MODEL_OK && !(m->v[SMFC_IDX_x1] > 0.0)) {
         *message = "the ball reached the magnet (x1 <= 0)";
         return SMFC_MODEL_DISCARD;

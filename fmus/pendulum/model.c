@@ -8,24 +8,15 @@
  */
 #include <math.h>
 
+#define SMFC_PLANT_STATE SMFC_IDX_theta
+#define SMFC_PLANT_INITIAL SMFC_IDX_theta0
+#define SMFC_PLANT_N_STATES 2
 #include "smfc_plant.h"
 
-void model_start(ModelData *m, double t_start)
-{
-    (void)t_start; /* the states from their initial values */
-    smfc_plant_copy(m, SMFC_IDX_theta, SMFC_IDX_theta0, 2);
-}
-
-static void deriv(const ModelData *m, const double *x, double *dx)
+static void plant_deriv(const ModelData *m, const double *x, double *dx)
 {
     const double *v = m->v;
     double l = v[SMFC_IDX_l];
     dx[0] = x[1];
     dx[1] = v[SMFC_IDX_g] / l * sin(x[0]) + v[SMFC_IDX_u] / (v[SMFC_IDX_m] * l * l);
-}
-
-smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message)
-{
-    (void)t; /* autonomous apart from u */
-    return smfc_plant_rk4(m, deriv, &m->v[SMFC_IDX_theta], 2, h, m->v[SMFC_IDX_dt_max], message);
 }
