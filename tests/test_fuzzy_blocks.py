@@ -146,3 +146,41 @@ def test_bad_arguments_name_the_field(call, field: str) -> None:
     with pytest.raises(DescriptionError) as exc:
         call()
     assert exc.value.field == field
+
+
+def _all_blocks() -> Controller:
+    """Every block in one controller on inputs s, de."""
+    c = Controller("blocks", 1e-3)
+    s, de = c.input("s", range=(-4.0, 4.0)), c.input("de", range=(-4.0, 4.0))
+    c.output("sz", c.signal("sz", fb.fuzzy_sign(s, 0.5)))
+    c.output("sz_ed", c.signal("sz_ed", fb.fuzzy_sign_ed(s, de, 2.0, 2.0)))
+    phi = c.state("phi", 0.1, (0.02, 1.0))
+    u = c.signal("u_bl", -2.0 * sat(s / phi))
+    fb.fuzzy_boundary_layer(c, phi, s, u, s_scale=2.0, chatter_scale=500.0, rate=0.01,
+                            u_bounds=(-10.0, 10.0))
+    c.output("u_bl", u)
+    c.output("width", phi)
+    ds = fb.backward_difference(c, "ds", s, (-4.0, 4.0), per_second=False)
+    c.output("u_inc", fb.incremental_fuzzy_smc(c, "u_inc", s, ds, du_max=0.05, bounds=(-5.0, 5.0),
+                                               s_scale=2.0, ds_scale=0.5))
+    c.output("fz", c.signal("fz", fb.table_4_4_system()(sf.clip(s / 2.0, -1.0, 1.0),
+                                                        sf.clip(ds / 0.5, -1.0, 1.0))))
+    return c
+
+
+@pytest.mark.c
+def test_blocks_in_c_agree_with_the_reference() -> None:
+    """SIL of every block (4000 steps of a slow sine with noise bursts, one batch call per
+    numeric): float64 C equals the reference bit for bit, float32 within 1e-5 (measured
+    2.9e-6, the incremental u accumulating), q16.16 within 1e-6 (measured 3.8e-7); no flags."""
+    plan = _all_blocks().lower()
+    rng = np.random.default_rng(7)
+    k = np.arange(4000)
+    x = np.stack([2.5 * np.sin(k * 0.004) + 0.3 * rng.standard_normal(4000) * (k % 500 < 100),
+                  2.0 * np.cos(k * 0.003) + 0.1 * rng.standard_normal(4000)], axis=1)
+    for numeric, bound in (("float64", 0.0), ("float32", 1e-5), ("q16.16", 1e-6)):
+        b = sf.sil.batch(plan, x, numeric=numeric, compare=True)
+        assert np.abs(b.outputs - b.reference).max() <= bound, numeric
+        assert not b.flags.any() and not b.reference_flags.any()
+    width = b.reference[:, plan.names("outputs").index("width")]
+    assert width.min() == 0.02 and width.max() > 0.1  # the law moved both ways
