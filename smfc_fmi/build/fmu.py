@@ -511,19 +511,27 @@ def _zip_dir(stage: Path, out_path: Path) -> None:
 _INCLUDE = re.compile(rb'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 
+#: the c_runtime/ folders a header missing from an FMU's sources is taken from (plant/: what
+#: the bundled plant models share)
+_INCLUDE_DIRS = ("", "plant")
+
+
 def _complete_sources(files: dict[str, bytes]) -> None:
     """Make the sources self-contained: every ``#include "x.h"`` must be among them; a header
-    missing from the model's files is taken from ``c_runtime/`` (else BuildError)."""
+    missing from the model's files is taken from ``c_runtime/`` or ``c_runtime/plant/`` (else
+    BuildError)."""
     todo = list(files)
     while todo:
         for inc in _INCLUDE.findall(files[todo.pop()]):
             name = inc.decode()
             if name in files:
                 continue
-            src = runtime_dir() / name
-            if "/" in name or not src.is_file():
+            found = [runtime_dir() / d / name for d in _INCLUDE_DIRS
+                     if (runtime_dir() / d / name).is_file()]
+            if "/" in name or not found:
                 raise BuildError(f"the FMU sources include {name!r}, which is neither among "
                                  f"them nor in {runtime_dir()}")
+            src = found[0]
             files[name] = src.read_bytes()
             todo.append(name)
 
@@ -584,9 +592,11 @@ def _plant_inputs(name: str, fmi_version: int = 2, folder: Path | None = None,
     model_files = {p.name: p.read_bytes() for p in sorted(d.iterdir())
                    if p.suffix in (".c", ".h")}
     version = _check_version(fmi_version)
-    key = _digest({**_layer_sources(version), **_templates(), **model_files,
-                   "plant.json": desc_path.read_bytes()}, f"fmi{version}", _version,
-                  *_platforms_key(platforms))
+    # the key covers the runtime headers the model includes (c_runtime/plant/smfc_plant.h)
+    sources = {**_layer_sources(version), "smfc_fmu_config.h": b"", **model_files}
+    _complete_sources(sources)
+    key = _digest({**sources, **_templates(), "plant.json": desc_path.read_bytes()},
+                  f"fmi{version}", _version, *_platforms_key(platforms))
     return desc, model_files, key
 
 
