@@ -67,15 +67,20 @@ def test_table_4_2_widens_on_chattering_near_the_surface() -> None:
     assert fs.evaluate(0.5, 0.5) == pytest.approx((1.0 - 1.0 - 0.25 + 0.0) / 4)
 
 
+def _boundary_layer(c: Controller, s, hi: float, s_scale: float, chatter_scale: float,
+                    u: str = "u", width: str = "phi") -> None:
+    """u = -2 sat(s / phi), phi(0) = 0.1 in [0.02, hi] adapted at rate 0.01; outputs u, phi."""
+    phi = c.state("phi", 0.1, (0.02, hi))
+    uu = c.signal(u, -2.0 * sat(s / phi))
+    fb.fuzzy_boundary_layer(c, phi, s, uu, s_scale=s_scale, chatter_scale=chatter_scale,
+                            rate=0.01, u_bounds=(-10.0, 10.0))
+    c.output(u, uu)
+    c.output(width, phi)
+
+
 def _boundary_controller() -> Controller:
     c = Controller("bl", 0.01)
-    s = c.input("s")
-    phi = c.state("phi", 0.1, (0.02, 0.5))
-    u = c.signal("u", -2.0 * sat(s / phi))
-    fb.fuzzy_boundary_layer(c, phi, s, u, s_scale=1.0, chatter_scale=100.0, rate=0.01,
-                            u_bounds=(-10.0, 10.0))
-    c.output("u", u)
-    c.output("phi", phi)
+    _boundary_layer(c, c.input("s"), 0.5, 1.0, 100.0)
     return c
 
 
@@ -154,12 +159,7 @@ def _all_blocks() -> Controller:
     s, de = c.input("s", range=(-4.0, 4.0)), c.input("de", range=(-4.0, 4.0))
     c.output("sz", c.signal("sz", fb.fuzzy_sign(s, 0.5)))
     c.output("sz_ed", c.signal("sz_ed", fb.fuzzy_sign_ed(s, de, 2.0, 2.0)))
-    phi = c.state("phi", 0.1, (0.02, 1.0))
-    u = c.signal("u_bl", -2.0 * sat(s / phi))
-    fb.fuzzy_boundary_layer(c, phi, s, u, s_scale=2.0, chatter_scale=500.0, rate=0.01,
-                            u_bounds=(-10.0, 10.0))
-    c.output("u_bl", u)
-    c.output("width", phi)
+    _boundary_layer(c, s, 1.0, 2.0, 500.0, u="u_bl", width="width")
     ds = fb.backward_difference(c, "ds", s, (-4.0, 4.0), per_second=False)
     c.output("u_inc", fb.incremental_fuzzy_smc(c, "u_inc", s, ds, du_max=0.05, bounds=(-5.0, 5.0),
                                                s_scale=2.0, ds_scale=0.5))
