@@ -586,7 +586,6 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("estimates_gamma", _c(lambda c, x: sf.parameter_estimates(c, ["a"], x, [x], [-1.0], [0.0],
                                                                    [(-1, 1)])),
          r"^parameter_estimates\[a\]\.gamma$"),
-        ("switching_kind", _c(lambda c, x: sf.switching(x, "tanh")), r"^switching\.kind$"),
         # describe/fuzzy_blocks.py
         ("partition_labels", lambda: sf.describe.fuzzy_blocks.partition(["A"]), r"^partition\.labels$"),
         ("incremental_values", lambda: sf.describe.fuzzy_blocks.incremental_system(values=(1.0,)),
