@@ -17,6 +17,7 @@ from scipy.linalg import expm, logm
 from smfc_fmi.build.fmu import build_plant_fmu, plant_fmu
 from smfc_fmi.codegen.plant_scaffold import new_plant
 from smfc_fmi.errors import SimulationError
+from smfc_fmi.paths import runtime_dir
 from smfc_fmi.sim.fmu_component import FmuComponent
 
 pytestmark = pytest.mark.c
@@ -215,17 +216,18 @@ def test_duffing_forcing_uses_the_model_time() -> None:
 
 
 def test_plant_with_its_own_helper_header_wins(tmp_path) -> None:
-    """A plant folder's own smfc_plant_rk4.h replaces the shipped one (the folder's files win):
-    the scaffold (which does not include it) with a file of that name builds and ships it."""
+    """A plant folder's own smfc_plant.h replaces c_runtime/plant/'s (the folder's files win):
+    the scaffold (which includes it) with a marked copy builds and ships that copy."""
     folder = new_plant("lag", tmp_path)
-    (folder / "smfc_plant_rk4.h").write_text("/* mine */\n")
+    mine = b"/* mine */\n" + (runtime_dir() / "plant" / "smfc_plant.h").read_bytes()
+    (folder / "smfc_plant.h").write_bytes(mine)
     fmu = build_plant_fmu("lag", folder=folder, out_dir=tmp_path)
     with zipfile.ZipFile(fmu) as zf:
-        assert zf.read("sources/smfc_plant_rk4.h") == b"/* mine */\n"
+        assert zf.read("sources/smfc_plant.h") == mine
 
 
 def test_rk4_helper_edges() -> None:
-    """smfc_plant_rk4.h: a step far shorter than dt_max still takes one substep (the state
+    """smfc_plant.h: a step far shorter than dt_max still takes one substep (the state
     moves by about h x''), and a state that overflows is refused (Discard: the step is not
     committed), even when only the first state does: q1' = dq1 = 1e308 overflows q1 alone."""
     fmu = FmuComponent(plant_fmu("duffing"), "short", start_values={"x0": 1.5, "f0": 0.0})

@@ -13,9 +13,10 @@
 #define SMFC_PLANT_N_STATES 4
 #include "smfc_plant.h"
 
-static void plant_deriv(const ModelData *m, const double *x, double *dx)
+static void plant_deriv(const ModelData *m, double t, const double *x, double *dx)
 {
     const double *v = m->v;
+    (void)t; /* time-invariant */
     dx[0] = x[1];
     dx[1] = v[SMFC_IDX_B] * (x[0] * x[3] * x[3] - v[SMFC_IDX_g] * sin(x[2]));   /* (1.73) */
     dx[2] = x[3];

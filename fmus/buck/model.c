@@ -14,10 +14,11 @@
 #define SMFC_PLANT_N_STATES 2
 #include "smfc_plant.h"
 
-static void plant_deriv(const ModelData *m, const double *x, double *dx)
+static void plant_deriv(const ModelData *m, double t, const double *x, double *dx)
 {
     const double *v = m->v;
     double d = v[SMFC_IDX_d];
+    (void)t; /* time-invariant */
     d = d < 0.0 ? 0.0 : d > 1.0 ? 1.0 : d; /* the duty cycle saturates */
     dx[0] = (d * v[SMFC_IDX_vin] - x[1] - v[SMFC_IDX_rL] * x[0]) / v[SMFC_IDX_L];
     dx[1] = (x[0] - x[1] / v[SMFC_IDX_R]) / v[SMFC_IDX_C];

@@ -11,29 +11,19 @@
  * (Ex. 2.3: 0.1 sin t, then 0.9 sin t from 80 s); its waveform in Ex. 2.1 is not given
  * (|d| < 0.2 only). Output d is d(t) at the current time.
  * With u = d = 0, E = 1/2 m l^2 x2^2 (4/3 - m a cos^2 x1) + m g l cos x1 is conserved.
- * doStep(t, h): classical RK4 in equal substeps <= dt_max, u held (smfc_plant_rk4.h).
+ * doStep(t, h): classical RK4 in equal substeps <= dt_max, u held (smfc_plant.h).
  */
 #include <math.h>
 
-#include "smfc_fmu_model.h"
-#include "smfc_fmu_config.h"
-#include "smfc_plant_rk4.h"
-
-struct ModelData {
-    double v[SMFC_FMU_N_VARS]; /* every variable by SMFC_IDX_; the state is v[SMFC_IDX_theta ...] */
-};
-
-#include "smfc_plant_values.h"
+#define SMFC_PLANT_STATE SMFC_IDX_theta
+#define SMFC_PLANT_INITIAL SMFC_IDX_theta0
+#define SMFC_PLANT_N_STATES 2
+#define SMFC_PLANT_OWN_EVALUATE
+#include "smfc_plant.h"
 
 /* the states, and their initial values, are consecutive in plant.json (else this fails) */
 typedef char cartpole_layout_check[SMFC_IDX_dtheta == SMFC_IDX_theta + 1 &&
                                    SMFC_IDX_dtheta0 == SMFC_IDX_theta0 + 1 ? 1 : -1];
-
-void model_start(ModelData *m, double t_start)
-{
-    (void)t_start;
-    smfc_plant_start(m, SMFC_IDX_theta, SMFC_IDX_theta0, 2);
-}
 
 /* d(t): the amplitude steps from d_amp to d_amp2 at d_switch */
 static double disturbance(const ModelData *m, double t)
@@ -49,7 +39,7 @@ void model_evaluate(ModelData *m, double t)
 }
 
 /* (2.34) */
-static void deriv(const ModelData *m, double t, const double *x, double *dx)
+static void plant_deriv(const ModelData *m, double t, const double *x, double *dx)
 {
     double mp = m->v[SMFC_IDX_m], l = m->v[SMFC_IDX_l], g = m->v[SMFC_IDX_g];
     double a = 1.0 / (mp + m->v[SMFC_IDX_mc]);
@@ -59,10 +49,4 @@ static void deriv(const ModelData *m, double t, const double *x, double *dx)
     double drift = g * s - mp * l * a * x[1] * x[1] * c * s;
     dx[0] = x[1];
     dx[1] = drift / den + a * c / den * m->v[SMFC_IDX_u] + disturbance(m, t);
-}
-
-smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message)
-{
-    double *x = &m->v[SMFC_IDX_theta];
-    return smfc_rk4_advance(m, deriv, 2, x, t, h, m->v[SMFC_IDX_dt_max], message);
 }

@@ -15,13 +15,14 @@
 #define SMFC_PLANT_N_STATES 4
 #include "smfc_plant.h"
 
-static void plant_deriv(const ModelData *m, const double *x, double *dx)
+static void plant_deriv(const ModelData *m, double t, const double *x, double *dx)
 {
     const double *v = m->v;
     double k = v[SMFC_IDX_k], r = v[SMFC_IDX_r], j1 = v[SMFC_IDX_J1], j2 = v[SMFC_IDX_J2];
     double spring = k * r * r / 4.0;                                  /* k r^2 / 4 */
     double offset = k * r * (v[SMFC_IDX_l] - v[SMFC_IDX_b]) / 2.0;    /* k r (l - b) / 2 */
     double s1 = sin(x[0]), s2 = sin(x[2]);
+    (void)t; /* time-invariant */
     dx[0] = x[1];
     dx[1] = (v[SMFC_IDX_m1] * v[SMFC_IDX_g] * r - spring) / j1 * s1 + offset / j1
             + v[SMFC_IDX_u1] / j1 + spring / j1 * s2;                   /* (4.22) */

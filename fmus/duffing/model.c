@@ -7,48 +7,24 @@
  * classic double-well values a0 = -1, a1 = 1, a2 = 0.25, f0 = 0.3, omega = 1 (assumed).
  * With u = 0, a2 = 0, f0 = 0, E = 1/2 x'^2 + 1/2 a0 x^2 + 1/4 a1 x^4 is conserved; with
  * a2 > 0, E' = -a2 x'^2.
- * doStep(t, h): classical RK4 in equal substeps <= dt_max, u held (smfc_plant_rk4.h).
+ * doStep(t, h): classical RK4 in equal substeps <= dt_max, u held (smfc_plant.h).
  */
 #include <math.h>
 
-#include "smfc_fmu_model.h"
-#include "smfc_fmu_config.h"
-#include "smfc_plant_rk4.h"
-
-struct ModelData {
-    double v[SMFC_FMU_N_VARS]; /* every variable by SMFC_IDX_; the state is v[SMFC_IDX_x ...] */
-};
-
-#include "smfc_plant_values.h"
+#define SMFC_PLANT_STATE SMFC_IDX_x
+#define SMFC_PLANT_INITIAL SMFC_IDX_x0
+#define SMFC_PLANT_N_STATES 2
+#include "smfc_plant.h"
 
 /* the states, and their initial values, are consecutive in plant.json (else this fails) */
 typedef char duffing_layout_check[SMFC_IDX_dx == SMFC_IDX_x + 1 &&
                                   SMFC_IDX_dx0 == SMFC_IDX_x0 + 1 ? 1 : -1];
 
-void model_start(ModelData *m, double t_start)
-{
-    (void)t_start;
-    smfc_plant_start(m, SMFC_IDX_x, SMFC_IDX_x0, 2);
-}
-
-/* the outputs are the states themselves */
-void model_evaluate(ModelData *m, double t)
-{
-    (void)m;
-    (void)t;
-}
-
 /* (2.74) solved for x'' */
-static void deriv(const ModelData *m, double t, const double *x, double *dx)
+static void plant_deriv(const ModelData *m, double t, const double *x, double *dx)
 {
     double spring = m->v[SMFC_IDX_a0] * x[0] + m->v[SMFC_IDX_a1] * x[0] * x[0] * x[0];
     double forcing = m->v[SMFC_IDX_f0] * cos(m->v[SMFC_IDX_omega] * t);
     dx[0] = x[1];
     dx[1] = m->v[SMFC_IDX_u] - spring - m->v[SMFC_IDX_a2] * x[1] - forcing;
-}
-
-smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message)
-{
-    double *x = &m->v[SMFC_IDX_x];
-    return smfc_rk4_advance(m, deriv, 2, x, t, h, m->v[SMFC_IDX_dt_max], message);
 }

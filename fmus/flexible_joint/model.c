@@ -9,39 +9,21 @@
  * stiffness printed in N/m). Initial values are not given (parameters q1_0 ... dq2_0).
  * Equilibria: x2 = x4 = 0, x3 = x1 + (M g L / k) sin x1 with u = M g L sin x1.
  * With u = 0, E = 1/2 I x2^2 + 1/2 J x4^2 + 1/2 k (x1 - x3)^2 + M g L (1 - cos x1) is conserved.
- * doStep(t, h): classical RK4 in equal substeps <= dt_max, u held (smfc_plant_rk4.h).
+ * doStep(t, h): classical RK4 in equal substeps <= dt_max, u held (smfc_plant.h).
  */
 #include <math.h>
 
-#include "smfc_fmu_model.h"
-#include "smfc_fmu_config.h"
-#include "smfc_plant_rk4.h"
-
-struct ModelData {
-    double v[SMFC_FMU_N_VARS]; /* every variable by SMFC_IDX_; the state is v[SMFC_IDX_q1 ...] */
-};
-
-#include "smfc_plant_values.h"
+#define SMFC_PLANT_STATE SMFC_IDX_q1
+#define SMFC_PLANT_INITIAL SMFC_IDX_q1_0
+#define SMFC_PLANT_N_STATES 4
+#include "smfc_plant.h"
 
 /* the states, and their initial values, are consecutive in plant.json (else this fails) */
 typedef char flexible_joint_layout_check[SMFC_IDX_dq2 == SMFC_IDX_q1 + 3 &&
                                          SMFC_IDX_dq2_0 == SMFC_IDX_q1_0 + 3 ? 1 : -1];
 
-void model_start(ModelData *m, double t_start)
-{
-    (void)t_start;
-    smfc_plant_start(m, SMFC_IDX_q1, SMFC_IDX_q1_0, 4);
-}
-
-/* the outputs are the states themselves */
-void model_evaluate(ModelData *m, double t)
-{
-    (void)m;
-    (void)t;
-}
-
 /* (2.56) */
-static void deriv(const ModelData *m, double t, const double *x, double *dx)
+static void plant_deriv(const ModelData *m, double t, const double *x, double *dx)
 {
     double inertia = m->v[SMFC_IDX_I], rotor = m->v[SMFC_IDX_J], k = m->v[SMFC_IDX_k];
     double mgl = m->v[SMFC_IDX_M] * m->v[SMFC_IDX_g] * m->v[SMFC_IDX_L];
@@ -51,10 +33,4 @@ static void deriv(const ModelData *m, double t, const double *x, double *dx)
     dx[1] = -(mgl * sin(x[0]) + k * twist) / inertia;
     dx[2] = x[3];
     dx[3] = (k * twist + m->v[SMFC_IDX_u]) / rotor;
-}
-
-smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message)
-{
-    double *x = &m->v[SMFC_IDX_q1];
-    return smfc_rk4_advance(m, deriv, 4, x, t, h, m->v[SMFC_IDX_dt_max], message);
 }

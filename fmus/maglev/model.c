@@ -15,11 +15,12 @@
 #define SMFC_PLANT_OWN_STEP
 #include "smfc_plant.h"
 
-static void plant_deriv(const ModelData *m, const double *x, double *dx)
+static void plant_deriv(const ModelData *m, double t, const double *x, double *dx)
 {
     const double *v = m->v;
     double c = v[SMFC_IDX_C], l = v[SMFC_IDX_L];
     double x1sq = x[0] * x[0];
+    (void)t; /* time-invariant */
     dx[0] = x[1];
     dx[1] = v[SMFC_IDX_g] - c * x[2] * x[2] / (v[SMFC_IDX_m] * x1sq);          /* (1.38) */
     dx[2] = -v[SMFC_IDX_R] / l * x[2] + 2.0 * c / l * x[1] * x[2] / x1sq + v[SMFC_IDX_u] / l;
@@ -28,8 +29,7 @@ static void plant_deriv(const ModelData *m, const double *x, double *dx)
 smfc_model_status model_do_step(ModelData *m, double t, double h, const char **message)
 {
     smfc_model_status st;
-    (void)t; /* autonomous apart from u */
-    st = smfc_plant_step(m, h, message);
+    st = smfc_plant_step(m, t, h, message);
     if (st == SMFC_MODEL_OK && !(m->v[SMFC_IDX_x1] > 0.0)) {
         *message = "the ball reached the magnet (x1 <= 0)";
         return SMFC_MODEL_DISCARD;

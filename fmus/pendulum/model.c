@@ -13,10 +13,11 @@
 #define SMFC_PLANT_N_STATES 2
 #include "smfc_plant.h"
 
-static void plant_deriv(const ModelData *m, const double *x, double *dx)
+static void plant_deriv(const ModelData *m, double t, const double *x, double *dx)
 {
     const double *v = m->v;
     double l = v[SMFC_IDX_l];
+    (void)t; /* time-invariant */
     dx[0] = x[1];
     dx[1] = v[SMFC_IDX_g] / l * sin(x[0]) + v[SMFC_IDX_u] / (v[SMFC_IDX_m] * l * l);
 }

@@ -145,8 +145,6 @@ _HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
             3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 #: (c_runtime subfolder, file) of each version's layer: the adapter plus the shared core
 _CORE = (("fmu", "smfc_fmu_core.c"), ("fmu", "smfc_fmu_core.h"), ("fmu", "smfc_fmu_model.h"))
-#: headers every plant FMU ships for its model (a plant folder's own file of that name wins)
-_PLANT_HELPERS = ("smfc_plant_rk4.h", "smfc_plant_values.h")
 _LAYER = {2: (("fmi2", "smfc_fmi2.c"), *_CORE), 3: (("fmi3", "smfc_fmi3.c"), *_CORE)}
 _TEMPLATES = tuple(f"fmu/{n}" for n in (
     "modelDescription2.xml.j2", "modelDescription3.xml.j2", "buildDescription.xml.j2",
@@ -625,9 +623,8 @@ def _plant_inputs(name: str, fmi_version: int = 2, folder: Path | None = None,
     d = Path(folder) if folder is not None else plants_dir() / name
     desc_path = d / "plant.json"
     desc = read_plant_json(d, name)
-    model_files = {n: (runtime_dir() / "fmu" / n).read_bytes() for n in _PLANT_HELPERS}
-    model_files.update({p.name: p.read_bytes() for p in sorted(d.iterdir())
-                        if p.suffix in (".c", ".h")})
+    model_files = {p.name: p.read_bytes() for p in sorted(d.iterdir())
+                   if p.suffix in (".c", ".h")}
     version = _check_version(fmi_version)
     # the key covers the runtime headers the model includes (c_runtime/plant/smfc_plant.h)
     sources = {**_layer_sources(version), "smfc_fmu_config.h": b"", **model_files}
