@@ -19,7 +19,8 @@ from conftest import ROOT
 PACKAGE = "smfc_fmi"
 SOURCE = ROOT / PACKAGE
 #: third-party modules a function may import on first use (they are heavy or optional)
-LAZY_THIRD_PARTY = frozenset({"cffi", "fmpy", "matplotlib", "unicorn", "scipy"})
+LAZY_THIRD_PARTY = frozenset({"cffi", "fmpy", "matplotlib", "unicorn", "scipy", "pymoo",
+                              "distributed", "pyarrow"})
 #: edges (importer, imported) allowed to break the rules (none: the IR change removed the last)
 KNOWN_VIOLATIONS: frozenset[tuple[str, str]] = frozenset()
 
@@ -197,7 +198,7 @@ def test_no_cycles_between_subpackages() -> None:
 
 
 def test_no_imports_inside_functions() -> None:
-    """A function may import only cffi, fmpy, matplotlib, unicorn, scipy (on first use)."""
+    """A function may import only the heavy or optional LAZY_THIRD_PARTY modules (on first use)."""
     bad = [str(e) for e in EDGES if e.in_function and (e.internal or e.imported not in
                                                        LAZY_THIRD_PARTY)
            and (e.importer, e.imported) not in KNOWN_VIOLATIONS]

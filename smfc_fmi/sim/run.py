@@ -5,25 +5,28 @@ from __future__ import annotations
 
 import json
 import shutil
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from ..backends import NUMERICS, get
+from ..build.cffi_build import build_controller
 from ..build.fmu import controller_fmu
 from ..describe.experiment import Experiment, Run
 from ..errors import DescriptionError
 from ..plan import Plan
+from ..reference import ReferenceController
 from ..target.build import TARGET_NUMERICS
-from .fmu_component import FmuComponent
+from .evaluate import cosimulate_fmus
 from .fuzzy_plots import plot_plan
 from .loop import Trajectory, closed_loop
 from .metrics import summarize
+from .overrides import split, with_plant_parameters
 from .pil import pil_summary
 from .plant import copy_plant_fmu, plant_component
 from .plots import plot_comparison, plot_run
-from .sil import sil_controller
+from .sil import SteppedController
 
 Log = Callable[[str], None]
 
@@ -40,24 +43,27 @@ def _progress(log: Log, label: str) -> Callable[[float], None]:
     return cb
 
 
-def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print) -> Trajectory:
+def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print,
+               parameters: Mapping[str, float] | None = None) -> Trajectory:
     """Controller FMU + plant FMU in the closed-loop master (fmpy FMU classes); both FMUs come
-    from the build cache and are copied to ``fmu_dir``."""
+    from the build cache and are copied to ``fmu_dir``; ``parameters`` are tunable controller
+    parameters set before initialisation."""
     ctrl_path = fmu_dir / f"{plan.name}.fmu"
     shutil.copyfile(controller_fmu(plan), ctrl_path)
     plant_path = copy_plant_fmu(run.plant, fmu_dir)
-    ctrl = FmuComponent(ctrl_path, "controller")
-    plant = plant_component(run.plant, plant_path)
-    try:
-        return closed_loop(run, ctrl, plant, plan.sample_time, _progress(log, "co-simulation"))
-    finally:
-        ctrl.close()
-        plant.close()
+    return cosimulate_fmus(run, plan, ctrl_path, plant_path, parameters,
+                           _progress(log, "co-simulation"))
 
 
-def sil(run: Run, plan: Plan, numeric: str, log: Log = print) -> tuple[Trajectory, dict]:
-    """The cffi-built controller against the plant FMU, the reference in lockstep."""
-    ctrl = sil_controller(plan, numeric)
+def sil(run: Run, plan: Plan, numeric: str, log: Log = print,
+        parameters: Mapping[str, float] | None = None) -> tuple[Trajectory, dict]:
+    """The cffi-built controller against the plant FMU, the reference in lockstep (both with
+    the tunable controller ``parameters`` set)."""
+    impl, ref = build_controller(plan, numeric), ReferenceController(plan)
+    for name, value in (parameters or {}).items():
+        impl.set_parameter(name, value)
+        ref.set_parameter(name, value)
+    ctrl = SteppedController(plan, impl, ref)
     plant = plant_component(run.plant)
     try:
         traj = closed_loop(run, ctrl, plant, plan.sample_time, _progress(log, f"SIL {numeric}"))
@@ -86,7 +92,8 @@ def unsupported(plan: Plan, numeric: str) -> str | None:
 
 def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = NUMERICS,
                    only: Sequence[str] | None = None, log: Log = print,
-                   plots: bool = True, pil: bool = False) -> dict:
+                   plots: bool = True, pil: bool = False,
+                   parameters: Mapping[str, float] | None = None) -> dict:
     """Run ``exp`` (or the runs named in ``only``); write everything under ``out`` (the PNG
     plots only with ``plots``). With ``pil`` each run of a target numeric (q16.16, float32) is
     also run processor-in-the-loop (``summary["pil"][run][numeric]``, :func:`.pil.pil_summary`).
@@ -95,6 +102,8 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
     of ``numerics`` the controller supports (``summary["sil"][run][numeric]``, with its own
     metrics); a numeric the controller cannot be rendered in is reported as skipped.
     The plots of every fuzzy system of a run's controller go to ``fuzzy/<run>/``.
+    ``parameters`` overrides tunable controller and plant (``plant.NAME``) parameters of every
+    run at run time (:mod:`.overrides`; no C is rebuilt).
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -105,9 +114,11 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
     done: dict[str, tuple[Run, Trajectory]] = {}
     for run in runs:
         plan = run.controller.lower()
+        ov = split(run, plan, parameters)
+        run = with_plant_parameters(run, ov.plant)
         log(f"[{run.name}] controller {plan.name} (plan {plan.digest[:12]})")
         (out / f"{run.name}_plan.json").write_text(plan.json)
-        traj = cosimulate(run, plan, fmu_dir, log)
+        traj = cosimulate(run, plan, fmu_dir, log, ov.controller)
         traj.write_csv(out / f"{run.name}.csv")
         metrics = summarize(run, traj)
         summary["sil"][run.name] = {}
@@ -117,7 +128,7 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
                 log(f"[{run.name}] SIL {numeric} skipped: {why}")
                 summary["sil"][run.name][numeric] = {"skipped": why}
                 continue
-            s_traj, rep = sil(run, plan, numeric, log)
+            s_traj, rep = sil(run, plan, numeric, log, ov.controller)
             s_traj.write_csv(out / f"{run.name}_sil_{numeric}.csv")
             rep["fmu_vs_sil_max_abs_diff"] = max_abs_difference(traj, s_traj)
             rep["metrics"] = summarize(run, s_traj)
