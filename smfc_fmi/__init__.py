@@ -16,6 +16,9 @@ The public API, ``import smfc_fmi as sf``:
   float64 reference in lockstep; ``sf.sil.batch(plan, inputs, numeric=...)`` steps it over an
   array of inputs in one call), ``sf.run_experiment(experiment, out)``,
   ``sf.target_report(plan, numeric, out_dir)``, ``sf.load_spec(path)``;
+- sweeps and tuning (Chapter 9): ``sf.evaluate(run, overrides)`` (the closed-loop metrics
+  with parameters overridden at run time), ``sf.make_job(spec, run)``,
+  ``sf.sweep(job, dims, ...)``, ``sf.tune(job, dims, objectives, ...)``;
 - MATLAB .fis files: ``sf.read_fis(path)``, ``sf.write_fis(system, path)``, ``sf.load_fis``
   (with the output's name and range), ``sf.fis_controller(system, sample_time)``; plots of a
   plan's fuzzy systems: ``sf.plot_system(plan_system, out_dir)``, ``sf.plot_plan(plan, out_dir)``;
@@ -49,6 +52,7 @@ if TYPE_CHECKING:
     from .build.fmu import FMU_NUMERICS, build_plant_fmu, plant_fmu
     from .codegen.plant_scaffold import new_plant
     from .codegen.render import write_controller as write_c
+    from .sim.evaluate import evaluate
     from .sim.fuzzy_plots import plot_plan, plot_system
     from .sim.pil import pil_run
     from .sim.run import run_experiment
@@ -57,6 +61,9 @@ if TYPE_CHECKING:
     from .sim.target import target_report
     from .spec_file import Spec, load_spec
     from .target.build import MCUS, TARGET_NUMERICS
+    from .tune.executor import make_job
+    from .tune.moo import tune
+    from .tune.sweep import sweep
 
 #: names imported on first use: name -> (module of smfc_fmi, attribute)
 _LAZY: dict[str, tuple[str, str]] = {
@@ -83,6 +90,10 @@ _LAZY: dict[str, tuple[str, str]] = {
     "load_spec": ("spec_file", "load_spec"),
     "MCUS": ("target.build", "MCUS"),
     "TARGET_NUMERICS": ("target.build", "TARGET_NUMERICS"),
+    "evaluate": ("sim.evaluate", "evaluate"),
+    "make_job": ("tune.executor", "make_job"),
+    "sweep": ("tune.sweep", "sweep"),
+    "tune": ("tune.moo", "tune"),
 }
 
 
@@ -103,11 +114,13 @@ def __dir__() -> list[str]:
 __all__ = [
     *_describe.__all__,
     "__version__", "build_fmu", "build_plant_fmu", "BuildError", "c_type_reducer",
-    "DescriptionError", "Experiment", "fis_controller", "FisFile", "FLAG_DOMAIN", "FLAG_NO_FIRE",
+    "DescriptionError", "evaluate", "Experiment", "fis_controller", "FisFile", "FLAG_DOMAIN",
+    "FLAG_NO_FIRE",
     "FLAG_NONFINITE", "FMU_NUMERICS", "IT2MembershipFunction", "load_fis", "load_spec", "Lockstep",
-    "MCUS", "MembershipFunction", "new_plant", "NUMERICS", "pil_run", "PLATFORMS", "Plan", "Plant",
+    "make_job", "MCUS", "MembershipFunction", "new_plant", "NUMERICS", "pil_run", "PLATFORMS",
+    "Plan", "Plant",
     "plant_fmu",
     "plot_plan", "plot_system", "read_fis", "reference_controller", "Run", "run_experiment", "sil",
-    "sil_controller", "SimulationError", "SmfcError", "Spec", "SteppedController",
-    "TARGET_NUMERICS", "target_report", "type_reduce", "wm_bounds", "write_c", "write_fis",
+    "sil_controller", "SimulationError", "SmfcError", "Spec", "SteppedController", "sweep",
+    "TARGET_NUMERICS", "target_report", "tune", "type_reduce", "wm_bounds", "write_c", "write_fis",
 ]

@@ -12,6 +12,8 @@ import click
 
 import smfc_fmi as sf
 from smfc_fmi.describe.fis import spec_source
+from smfc_fmi.tune.progress import Bar
+from smfc_fmi.tune.space import ALGORITHMS, parse_dimension, resolve
 
 
 def _log(msg: str) -> None:
@@ -55,8 +57,11 @@ def main() -> None:
 @click.option("--plant", "plants", multiple=True, metavar="NAME=PATH",
               help="use the FMU (or plant folder) PATH in place of the plant NAME, with the same "
                    "parameters and start values (repeatable)")
+@click.option("--set", "sets", multiple=True, metavar="NAME=VALUE",
+              help="override a tunable controller parameter, or a plant parameter as "
+                   "plant.NAME, at run time (repeatable; no C is rebuilt)")
 def run(spec: str, out: str, runs: tuple[str, ...], numerics: tuple[str, ...],
-        no_plots: bool, pil: bool, plants: tuple[str, ...]) -> None:
+        no_plots: bool, pil: bool, plants: tuple[str, ...], sets: tuple[str, ...]) -> None:
     """Run every closed loop SPEC declares: co-simulation of the FMUs and SIL of the C code."""
     s = sf.load_spec(spec)
     if s.experiment is None:
@@ -70,7 +75,8 @@ def run(spec: str, out: str, runs: tuple[str, ...], numerics: tuple[str, ...],
         new = sf.Plant.at(path, old.parameters if old else None, old.start if old else None)
         exp = exp.with_plant(name, new)
     summary = sf.run_experiment(exp, Path(out), numerics or sf.NUMERICS,
-                                list(runs) or None, log=_log, plots=not no_plots, pil=pil)
+                                list(runs) or None, log=_log, plots=not no_plots, pil=pil,
+                                parameters=_assignments("--set", sets))
     click.echo(json.dumps({"runs": summary["runs"]}, indent=2, sort_keys=True))
 
 
@@ -302,6 +308,85 @@ def plant_new(name: str, parent: str) -> None:
     _log(f"{name}: wrote {folder}; build it with `smfc plant build {folder}`, use it in a spec "
          f"with Plant.dir({str(folder)!r})")
     click.echo(str(folder))
+
+
+_PARAM_OPTION = click.option(
+    "--param", "params", multiple=True, metavar="NAME=LO:HI[:N]",
+    help="a tunable controller parameter (plant parameters: plant.NAME) and its interval; N "
+         "grid values (repeatable)")
+_SCHEDULER_OPTION = click.option(
+    "--scheduler", default=None, metavar="ADDRESS",
+    help="run the evaluations on this Dask scheduler (default: $SMFC_DASK_SCHEDULER, else "
+         "local processes)")
+_WORKERS_OPTION = click.option("--workers", default=None, type=int,
+                               help="local processes (default: the CPU count; 1: this process)")
+_MASTER_OPTION = click.option("--master", default="fmu", type=click.Choice(["fmu", "sil"]),
+                              show_default=True,
+                              help="fmu: the FMUs as smfc run co-simulates them; sil: the cffi "
+                                   "build of the controller (float64)")
+
+
+@main.command()
+@click.argument("spec", type=click.Path(exists=True, dir_okay=False))
+@click.option("--run", "run_name", required=True, help="the experiment run to sweep")
+@_PARAM_OPTION
+@click.option("--sample", "method", default="grid", type=click.Choice(["grid", "random", "lhs"]),
+              show_default=True)
+@click.option("--n", "n", default=None, type=int, help="points of --sample random|lhs")
+@click.option("--seed", default=0, show_default=True, type=int)
+@click.option("--out", "out", required=True, type=click.Path(file_okay=False))
+@click.option("--no-plots", is_flag=True, help="write no PNG plots")
+@_SCHEDULER_OPTION
+@_WORKERS_OPTION
+@_MASTER_OPTION
+def sweep(spec: str, run_name: str, params: tuple[str, ...], method: str, n: int | None,
+          seed: int, out: str, no_plots: bool, scheduler: str | None, workers: int | None,
+          master: str) -> None:
+    """Every closed-loop metric of a run over a grid or a seeded sample of its parameters (one
+    build for all points): sweep.csv (and .parquet with pyarrow), sweep.png, heat maps."""
+    job = sf.make_job(spec, run_name, master)
+    dims = resolve(job.load()[1], [parse_dimension(p) for p in params])
+    res = sf.sweep(job, dims, method, n, seed, out, scheduler, workers,
+                    Bar(f"sweep {run_name}").update, plot=not no_plots)
+    for path in res.files:
+        click.echo(str(path))
+
+
+@main.command()
+@click.argument("spec", type=click.Path(exists=True, dir_okay=False))
+@click.option("--run", "run_name", required=True, help="the experiment run to tune")
+@_PARAM_OPTION
+@click.option("--objectives", default="iae,chattering,reaching_time", show_default=True,
+              help="comma-separated closed-loop metrics to minimise, or g1, g2 (9.1)")
+@click.option("--generations", default=10, show_default=True, type=int)
+@click.option("--population", default=20, show_default=True, type=int)
+@click.option("--seed", default=0, show_default=True, type=int)
+@click.option("--algorithm", default="nsga2", type=click.Choice(list(ALGORITHMS)),
+              show_default=True)
+@click.option("--delta1", default=None, type=float,
+              help="d1 of g1 (9.1) [s] (default: the baseline's reaching time)")
+@click.option("--delta2", default=None, type=float,
+              help="d2 of g2 (9.1) (default: the baseline's chattering)")
+@click.option("--out", "out", required=True, type=click.Path(file_okay=False))
+@click.option("--resume", is_flag=True, help="continue the campaign checkpointed in --out")
+@_SCHEDULER_OPTION
+@_WORKERS_OPTION
+@_MASTER_OPTION
+def tune(spec: str, run_name: str, params: tuple[str, ...], objectives: str, generations: int,
+         population: int, seed: int, algorithm: str, delta1: float | None,
+         delta2: float | None, out: str, resume: bool, scheduler: str | None,
+         workers: int | None, master: str) -> None:
+    """Multi-objective tuning with pymoo: pareto.csv/.png, hypervolume.csv/.png,
+    evaluations.csv, a checkpoint per generation and the chosen (knee) design in design/."""
+    job = sf.make_job(spec, run_name, master)
+    dims = resolve(job.load()[1], [parse_dimension(p) for p in params])
+    names = [o.strip() for o in objectives.split(",") if o.strip()]
+    res = sf.tune(job, dims, names, generations, population, seed, out, algorithm, resume,
+                   scheduler, workers, Bar(f"tune {run_name}").update, delta1, delta2,
+                   on_generation=lambda g: _log(f"generation {g}/{generations} checkpointed"))
+    click.echo(json.dumps({"chosen": res.front[res.chosen], "baseline": res.baseline,
+                           "front_size": len(res.front),
+                           "hypervolume": res.hypervolume}, indent=2, sort_keys=True))
 
 
 if __name__ == "__main__":  # pragma: no cover

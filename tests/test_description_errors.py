@@ -38,10 +38,11 @@ from smfc_fmi.codegen import render_controller
 from smfc_fmi.codegen.plant_scaffold import new_plant
 from smfc_fmi.describe.fis import fis_text, load_fis, parse_fis
 from smfc_fmi.plan import Plan
-from smfc_fmi.sim import fuzzy_plots
+from smfc_fmi.sim import fuzzy_plots, overrides
 from smfc_fmi.spec_file import load_spec
 from smfc_fmi.target import build as tb
 from smfc_fmi.target import report
+from smfc_fmi.tune import moo, space
 
 PKG = ROOT / "smfc_fmi"
 TRI = sf.Triangle(-1.0, 0.0, 1.0)
@@ -345,6 +346,19 @@ def _cli(tmp: Path, command: str, *args: Any) -> Callable[[], Any]:
     return thunk
 
 
+def _split(values: dict, constant: bool = False) -> Callable[[], Any]:
+    """Overrides of the example's first run (its parameters made constants with ``constant``)."""
+    def thunk() -> Any:
+        run = _run()
+        plan = run.controller.lower()
+        if constant:
+            plan = dataclasses.replace(plan, parameters=tuple(
+                dataclasses.replace(q, tunable=False) for q in plan.parameters))
+        return overrides.split(run, plan, values)
+    return thunk
+
+
+_BASELINE = {"iae": 1.0, "reaching_time": 1.0, "chattering": 10.0}
 _many_out = mam(outputs={f"P{i}": sf.Triangle(i - 1.0, float(i), i + 1.0) for i in range(256)},
                 rules=[sf.Rule(("A",), "P0")], output_range=(-1.0, 256.0))
 _steep = t1(inputs=[var(terms={"A": sf.Triangle(0.0, 1e-12, 2e-12), "B": TRI}, rng=(-3e4, 3e4))])
@@ -730,6 +744,34 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("cli_fis_out", _cli(tmp, "fis import", "FIS", str(tmp / "f.txt"), 0.01, 101), r"^--out$"),
         ("spec_not_python", _spec(tmp, "spec.txt", "x = 1\n"), r"^SPEC$"),
         ("spec_empty", _spec(tmp, "empty_spec.py", "x = 1\n"), r"^SPEC$"),
+        # sim/overrides.py, sim/evaluate.py
+        ("override_nan", _split({"lam": math.nan}), r"^run\[fuzzy_gain\]\.parameters\[lam\]$"),
+        ("override_plant", _split({"plant.nope": 1.0}), r"\.parameters\[plant\.nope\]$"),
+        ("override_unknown", _split({"nope": 1.0}), r"\.parameters\[nope\]$"),
+        ("override_constant", _split({"lam": 5.0}, constant=True), r"\.parameters\[lam\]$"),
+        ("override_range", _split({"lam": -1.0}), r"\.parameters\[lam\]$"),
+        ("evaluate_master", lambda: sf.evaluate(_run(), {}, master="nope"), r"^master$"),
+        # tune/space.py
+        ("param_syntax", lambda: space.parse_dimension("lam"), r"^--param$"),
+        ("param_number", lambda: space.parse_dimension("lam=a:2"), r"^--param$"),
+        ("param_interval", lambda: space.parse_dimension("lam=3:2"), r"^--param lam$"),
+        ("param_count", lambda: space.parse_dimension("lam=1:2:0"), r"^--param lam$"),
+        ("param_none", lambda: space.resolve(_base_plan(), []), r"^--param$"),
+        ("param_twice", lambda: space.resolve(_base_plan(), [space.dimension("k", 0, 1)] * 2),
+         r"^--param$"),
+        ("grid_count", lambda: space.grid([space.dimension("k", 0, 1)]), r"^--param$"),
+        ("sample_method", lambda: space.unit_samples("sobol", 4, 1, 0), r"^--sample$"),
+        ("sample_n", lambda: space.sample([space.dimension("k", 0, 1)], "lhs"), r"^--n$"),
+        # tune/moo.py
+        ("objective_unknown", lambda: moo.objectives(["nope"], _BASELINE, 10.0), r"^--objectives$"),
+        ("objective_twice", lambda: moo.objectives(["iae", "iae"], _BASELINE, 10.0),
+         r"^--objectives$"),
+        ("objective_delta", lambda: moo.objectives(["g1"], _BASELINE, 10.0, delta1=-1.0),
+         r"^--delta1$"),
+        ("tune_algorithm", lambda: moo._algorithm("nope", 4), r"^--algorithm$"),
+        ("tune_generations", lambda: moo.tune(None, [], [], 0, 4, 0, tmp), r"^--generations"),
+        ("tune_resume", lambda: moo.check_resume({"seed": 1}, {"seed": 2}, tmp / "c.pkl"),
+         r"^--resume$"),
     ]
 
 

@@ -36,19 +36,17 @@ import numpy as np
 
 from ..api import build_fmu
 from ..codegen.render import write_controller
-from ..errors import DescriptionError
+from ..errors import DescriptionError, SimulationError
 from ..plan import Plan
 from ..sim.overrides import split
 from . import plots, table
 from .executor import Job, Metrics, Progress, executor, run_job
-from .space import Dimension, check
+from .space import ALGORITHMS, Dimension, check
 
 #: the objective of a failed simulation
 PENALTY = 1e6
 #: the hypervolume's reference point in objectives divided by the baseline's
 HV_REFERENCE = 2.0
-#: the pymoo algorithms ``--algorithm`` names
-ALGORITHMS = ("nsga2", "smsemoa")
 #: what a checkpoint must agree on to be resumed
 _CONFIG_KEYS = ("spec", "run", "master", "params", "objectives", "population", "seed",
                 "algorithm", "deltas")
@@ -168,6 +166,15 @@ class TuneResult:
         return np.array([[r[n] for n in self.objectives.names] for r in self.front])
 
 
+def check_resume(saved: Mapping[str, Any], config: Mapping[str, Any], path: Path) -> None:
+    """A checkpoint continues only the campaign it was written by (same SPEC, run, master,
+    parameters and intervals, objectives, population, seed, algorithm and (9.1) scales)."""
+    diff = [k for k in _CONFIG_KEYS if saved.get(k) != config.get(k)]
+    if diff:
+        raise DescriptionError("--resume", str(path), f"the checkpoint differs in {diff}: "
+                               f"{ {k: saved.get(k) for k in diff} }")
+
+
 def _save(path: Path, c: Campaign) -> None:
     tmp = path.with_suffix(".tmp")
     tmp.write_bytes(pickle.dumps(c))
@@ -208,7 +215,7 @@ def tune(job: Job, dims: Sequence[Dimension], objective_names: Sequence[str], ge
     names = [d.name for d in dims]
     baseline = dict(run_job(job, {}))
     if "error" in baseline:
-        raise DescriptionError("--run", job.run, f"the baseline design fails: {baseline['error']}")
+        raise SimulationError(f"run {job.run}: the baseline design fails: {baseline['error']}")
     objs = objectives(objective_names, baseline, run.stop_time, delta1, delta2)
     base_f = np.array(objs.vector(baseline))
     config = {"spec": job.spec, "run": job.run, "master": job.master,
@@ -219,10 +226,7 @@ def tune(job: Job, dims: Sequence[Dimension], objective_names: Sequence[str], ge
     problem = _problem(dims, len(objs.names))
     if resume and ckpt.is_file():
         camp: Campaign = pickle.loads(ckpt.read_bytes())
-        diff = [k for k in _CONFIG_KEYS if camp.config.get(k) != config[k]]
-        if diff:
-            raise DescriptionError("--resume", str(ckpt), f"the checkpoint differs in {diff}: "
-                                   f"{ {k: camp.config.get(k) for k in diff} }")
+        check_resume(camp.config, config, ckpt)
         camp.algorithm.termination = MaximumGenerationTermination(generations)
     else:
         alg = _algorithm(algorithm, population)
@@ -288,8 +292,7 @@ def _finish(camp: Campaign, job: Job, plan: Plan, names: list[str], objs: Object
             baseline: dict[str, Any], base_f: np.ndarray, out: Path, design: bool) -> TuneResult:
     front = _front(camp.evaluations, objs)
     if not front:
-        raise DescriptionError("--param", [d for d in names], "every design of the campaign "
-                               "failed to simulate")
+        raise SimulationError(f"run {job.run}: every design of the campaign failed to simulate")
     F = np.array([[r[n] for n in objs.names] for r in front])
     chosen = knee(F)
     res = TuneResult(names, objs, front, chosen, list(camp.hypervolume), baseline,
@@ -339,5 +342,6 @@ def write_design(res: TuneResult, job: Job, plan: Plan, out: Path) -> list[Path]
     return files
 
 
-__all__ = ["ALGORITHMS", "Campaign", "HV_REFERENCE", "Objectives", "PENALTY", "TuneResult", "g",
-           "knee", "objectives", "tune", "tuned_plan", "write_design"]
+__all__ = ["ALGORITHMS", "Campaign", "HV_REFERENCE", "Objectives", "PENALTY", "TuneResult",
+           "check_resume", "g", "knee", "nondominated", "objectives", "tune", "tuned_plan",
+           "write_design"]

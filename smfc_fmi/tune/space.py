@@ -24,6 +24,8 @@ from ..sim.overrides import PLANT_PREFIX, split
 
 #: the sampling methods of a sweep
 SAMPLES = ("grid", "random", "lhs")
+#: the pymoo algorithms of ``smfc tune --algorithm``
+ALGORITHMS = ("nsga2", "smsemoa")
 
 
 @dataclass(frozen=True)
@@ -127,5 +129,5 @@ def sample(dims: Sequence[Dimension], method: str = "grid", n: int | None = None
     return [{d.name: float(pts[i, j]) for j, d in enumerate(dims)} for i in range(n)]
 
 
-__all__ = ["Dimension", "SAMPLES", "check", "declared", "dimension", "grid", "parse_dimension",
+__all__ = ["ALGORITHMS", "Dimension", "SAMPLES", "check", "declared", "dimension", "grid", "parse_dimension",
            "resolve", "sample", "unit_samples"]
