@@ -61,9 +61,9 @@ if TYPE_CHECKING:
     from .sim.target import target_report
     from .spec_file import Spec, load_spec
     from .target.build import MCUS, TARGET_NUMERICS
-    from .tune.executor import make_job
-    from .tune.moo import tune
-    from .tune.sweep import sweep
+    from .tuning.executor import make_job
+    from .tuning.moo import tune
+    from .tuning.sweep import sweep
 
 #: names imported on first use: name -> (module of smfc_fmi, attribute)
 _LAZY: dict[str, tuple[str, str]] = {
@@ -91,9 +91,9 @@ _LAZY: dict[str, tuple[str, str]] = {
     "MCUS": ("target.build", "MCUS"),
     "TARGET_NUMERICS": ("target.build", "TARGET_NUMERICS"),
     "evaluate": ("sim.evaluate", "evaluate"),
-    "make_job": ("tune.executor", "make_job"),
-    "sweep": ("tune.sweep", "sweep"),
-    "tune": ("tune.moo", "tune"),
+    "make_job": ("tuning.executor", "make_job"),
+    "sweep": ("tuning.sweep", "sweep"),
+    "tune": ("tuning.moo", "tune"),
 }
 
 

@@ -12,8 +12,8 @@ import click
 
 import smfc_fmi as sf
 from smfc_fmi.describe.fis import spec_source
-from smfc_fmi.tune.progress import Bar
-from smfc_fmi.tune.space import ALGORITHMS, parse_dimension, resolve
+from smfc_fmi.tuning.progress import Bar
+from smfc_fmi.tuning.space import ALGORITHMS, parse_dimension, resolve
 
 
 def _log(msg: str) -> None:

@@ -42,7 +42,7 @@ from smfc_fmi.sim import fuzzy_plots, overrides
 from smfc_fmi.spec_file import load_spec
 from smfc_fmi.target import build as tb
 from smfc_fmi.target import report
-from smfc_fmi.tune import moo, space
+from smfc_fmi.tuning import moo, space
 
 PKG = ROOT / "smfc_fmi"
 TRI = sf.Triangle(-1.0, 0.0, 1.0)

@@ -16,9 +16,12 @@ set of every evaluation of the campaign (an archive: its hypervolume never falls
 design is its compromise (knee) point: the least Euclidean distance to the ideal point after
 scaling each objective to [0, 1] over the front (ties: the first).
 
-Every generation is checkpointed (``checkpoint.pkl``: the algorithm with its random state, the
-hypervolumes and every evaluation), so ``resume=True`` continues an interrupted campaign to
-the same front as an uninterrupted one.
+Every generation is checkpointed (``checkpoint.json``: the configuration and every evaluation's
+point and metrics). ``resume=True`` sets the algorithm up again with the same seed and replays
+the checkpointed generations (pymoo asks for the same points, checked, and is told the saved
+metrics: nothing is simulated again), then continues: an interrupted campaign ends with the
+front of an uninterrupted one, for any pymoo algorithm (a pickled algorithm would not be: SMS-EMOA
+holds local functions).
 """
 
 from __future__ import annotations
@@ -26,7 +29,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import pickle
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -135,13 +137,25 @@ def _problem(dims: Sequence[Dimension], n_obj: int) -> Any:
 
 @dataclass
 class Campaign:
-    """The state of a campaign, pickled every generation: the pymoo algorithm (with its random
-    state), the configuration, every evaluation in order and the hypervolume per generation."""
+    """The state of a campaign: the configuration and every evaluation in order, as
+    ``{"generation", "point", "metrics"}`` (the checkpoint, JSON), with the rows and the
+    hypervolume per generation derived from them."""
 
     config: dict[str, Any]
-    algorithm: Any
+    results: list[dict[str, Any]] = field(default_factory=list)
     evaluations: list[dict[str, Any]] = field(default_factory=list)
     hypervolume: list[float] = field(default_factory=list)
+
+    def save(self, path: Path) -> None:
+        """Write the checkpoint atomically (a crash mid-write keeps the previous one)."""
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(json.dumps({"config": self.config, "results": self.results}))
+        os.replace(tmp, path)
+
+    @classmethod
+    def load(cls, path: Path) -> Campaign:
+        doc = json.loads(path.read_text())
+        return cls(doc["config"], doc["results"])
 
 
 @dataclass
@@ -175,12 +189,6 @@ def check_resume(saved: Mapping[str, Any], config: Mapping[str, Any], path: Path
                                f"{ {k: saved.get(k) for k in diff} }")
 
 
-def _save(path: Path, c: Campaign) -> None:
-    tmp = path.with_suffix(".tmp")
-    tmp.write_bytes(pickle.dumps(c))
-    os.replace(tmp, path)  # a crash mid-write leaves the previous generation's checkpoint
-
-
 def _hypervolume(F: np.ndarray, base: np.ndarray) -> float:
     from pymoo.indicators.hv import HV
 
@@ -202,7 +210,6 @@ def tune(job: Job, dims: Sequence[Dimension], objective_names: Sequence[str], ge
     ``on_generation(n)`` is called after generation n is checkpointed."""
     from pymoo.core.evaluator import Evaluator
     from pymoo.problems.static import StaticProblem
-    from pymoo.termination.max_gen import MaximumGenerationTermination
 
     if generations < 1 or population < 2:
         raise DescriptionError("--generations/--population", (generations, population),
@@ -222,36 +229,44 @@ def tune(job: Job, dims: Sequence[Dimension], objective_names: Sequence[str], ge
               "params": [[d.name, d.lo, d.hi] for d in dims], "objectives": list(objs.names),
               "population": population, "seed": seed, "algorithm": algorithm,
               "deltas": [objs.delta1, objs.delta2]}
-    ckpt = out / "checkpoint.pkl"
-    problem = _problem(dims, len(objs.names))
+    ckpt = out / "checkpoint.json"
+    saved: list[dict[str, Any]] = []
     if resume and ckpt.is_file():
-        camp: Campaign = pickle.loads(ckpt.read_bytes())
-        check_resume(camp.config, config, ckpt)
-        camp.algorithm.termination = MaximumGenerationTermination(generations)
-    else:
-        alg = _algorithm(algorithm, population)
-        alg.setup(problem, termination=("n_gen", generations), seed=seed, verbose=False)
-        camp = Campaign(config, alg)
-    alg = camp.algorithm
+        old = Campaign.load(ckpt)
+        check_resume(old.config, config, ckpt)
+        saved = old.results
+    camp = Campaign(config)
+    problem = _problem(dims, len(objs.names))
+    alg = _algorithm(algorithm, population)
+    alg.setup(problem, termination=("n_gen", generations), seed=seed, verbose=False)
     with executor(scheduler, workers) as ex:
         while alg.has_next():
+            gen = len(camp.hypervolume) + 1
             pop = alg.ask()
-            X = pop.get("X")
-            points = [dict(zip(names, map(float, x))) for x in X]
-            results: list[Metrics] = ex.map(job, points, progress)
+            points = [dict(zip(names, map(float, x))) for x in pop.get("X")]
+            replay = [r for r in saved if r["generation"] == gen]
+            if replay:  # a checkpointed generation: the same seed asks for the same points
+                if [r["point"] for r in replay] != points:
+                    raise SimulationError(f"{ckpt}: generation {gen} does not replay (pymoo "
+                                          "asked for other points than the checkpoint holds)")
+                results: list[Metrics] = [r["metrics"] for r in replay]
+            else:
+                results = ex.map(job, points, progress)
             F = np.array([objs.vector(m) for m in results], dtype=float)
             Evaluator().eval(StaticProblem(problem, F=F), pop)
             alg.tell(infills=pop)
-            gen = len(camp.hypervolume) + 1
+            camp.results += [{"generation": gen, "point": p, "metrics": m}
+                             for p, m in zip(points, results)]
             camp.evaluations += [{"generation": gen, **p, **dict(zip(objs.names, f)), **m}
                                  for p, f, m in zip(points, F.tolist(), results)]
             front = _front(camp.evaluations, objs)
             camp.hypervolume.append(_hypervolume(
                 np.array([[r[n] for n in objs.names] for r in front]).reshape(-1, len(objs.names)),
                 base_f))
-            _save(ckpt, camp)
-            if on_generation is not None:
-                on_generation(gen)
+            if not replay:
+                camp.save(ckpt)
+                if on_generation is not None:
+                    on_generation(gen)
     return _finish(camp, job, plan, names, objs, baseline, base_f, out, design)
 
 
