@@ -9,6 +9,7 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 from conftest import ROOT
@@ -122,7 +123,7 @@ def test_campaign_front_design_and_hypervolume(campaign: moo.TuneResult, job) ->
     assert moo.nondominated(F) == list(range(len(F)))
     allF = [[e[n] for n in OBJS] for e in res.evaluations]
     assert all(not (all(a <= b for a, b in zip(f, x)) and f != x) for x in F.tolist() for f in allF)
-    assert res.chosen == moo.knee(F)
+    assert res.chosen == moo.choose(F, np.array(res.objectives.vector(res.baseline)))
     run, plan = job.load()
     # the design: its plan declares the chosen values and reproduces the front's metrics
     out = next(p for p in res.files if p.name == "design.json").parent

@@ -70,6 +70,13 @@ def test_nondominated_and_knee() -> None:
     # scaled to [0, 1] per objective: (0, 1), (0.25, 0.25), (1, 0) -> the middle one
     assert moo.knee(np.array([[0.0, 10.0], [1.0, 2.5], [4.0, 0.0]])) == 1
     assert moo.knee(np.array([[1.0, 1.0], [1.0, 1.0]])) == 0
+    front = np.array([[0.0, 10.0], [1.0, 2.5], [3.0, 0.5], [4.0, 0.0]])
+    assert moo.choose(front, np.array([3.5, 1.0])) == 2  # the only one better than (3.5, 1)
+    assert moo.choose(front, np.array([5.0, 5.0])) == 2  # the knee of [1], [2], [3]
+    assert moo.choose(front, np.array([5.0, 11.0])) == 1  # all dominate: the front's knee
+    assert moo.choose(front, np.array([0.0, 0.0])) == 1  # none does: the front's knee
+    assert moo.dominates(np.array([1.0, 2.0]), np.array([1.0, 3.0]))
+    assert not moo.dominates(np.array([1.0, 2.0]), np.array([1.0, 2.0]))
 
 
 def test_table_round_trip(tmp_path: Path) -> None:

@@ -14,7 +14,8 @@ hypervolume is that of the objectives divided by the baseline's, reference point
 :data:`HV_REFERENCE` (2: twice as bad as the baseline). The Pareto front is the non-dominated
 set of every evaluation of the campaign (an archive: its hypervolume never falls). The chosen
 design is its compromise (knee) point: the least Euclidean distance to the ideal point after
-scaling each objective to [0, 1] over the front (ties: the first).
+scaling each objective to [0, 1] over the front (ties: the first), taken among the front's
+designs that dominate the baseline when there are any.
 
 Every generation is checkpointed (``checkpoint.json``: the configuration and every evaluation's
 point and metrics). ``resume=True`` sets the algorithm up again with the same seed and replays
@@ -116,6 +117,18 @@ def knee(F: np.ndarray) -> int:
     return int(np.argmin(d))
 
 
+def dominates(f: np.ndarray, g_: np.ndarray) -> bool:
+    """``f`` is no worse than ``g_`` in every objective and better in one."""
+    return bool(np.all(f <= g_) and np.any(f < g_))
+
+
+def choose(F: np.ndarray, baseline: np.ndarray) -> int:
+    """The chosen design of a front: the :func:`knee` of the designs that dominate the
+    baseline, or of the whole front when none does."""
+    better = [i for i in range(len(F)) if dominates(F[i], baseline)]
+    return better[knee(F[better])] if better else knee(F)
+
+
 def _algorithm(name: str, population: int) -> Any:
     if name == "nsga2":
         from pymoo.algorithms.moo.nsga2 import NSGA2
@@ -171,6 +184,12 @@ class TuneResult:
     baseline: dict[str, Any]
     evaluations: list[dict[str, Any]]
     files: list[Path] = field(default_factory=list)
+
+    @property
+    def dominates_baseline(self) -> bool:
+        """The chosen design is no worse than the baseline in every objective, better in one."""
+        base = np.array(self.objectives.vector(self.baseline))
+        return dominates(self.front_objectives()[self.chosen], base)
 
     @property
     def chosen_parameters(self) -> dict[str, float]:
@@ -309,7 +328,7 @@ def _finish(camp: Campaign, job: Job, plan: Plan, names: list[str], objs: Object
     if not front:
         raise SimulationError(f"run {job.run}: every design of the campaign failed to simulate")
     F = np.array([[r[n] for n in objs.names] for r in front])
-    chosen = knee(F)
+    chosen = choose(F, base_f)
     res = TuneResult(names, objs, front, chosen, list(camp.hypervolume), baseline,
                      camp.evaluations)
     cols = table.columns(front, [*names, *objs.names])
@@ -346,8 +365,10 @@ def write_design(res: TuneResult, job: Job, plan: Plan, out: Path) -> list[Path]
            "baseline_metrics": res.baseline,
            "deltas": {"d1_reaching_time": res.objectives.delta1,
                       "d2_chattering": res.objectives.delta2},
-           "choice": "knee: least Euclidean distance to the ideal point of the Pareto front "
-                     "after scaling each objective to [0, 1] over the front",
+           "choice": "knee: least Euclidean distance to the ideal point after scaling each "
+                     "objective to [0, 1] over the Pareto front, among the front's designs that "
+                     "dominate the baseline (all of the front when none does)",
+           "dominates_baseline": res.dominates_baseline,
            "plan": f"{tuned.name}_plan.json"}
     files = [out / "design.json", out / f"{tuned.name}_plan.json"]
     files[0].write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
@@ -358,5 +379,5 @@ def write_design(res: TuneResult, job: Job, plan: Plan, out: Path) -> list[Path]
 
 
 __all__ = ["ALGORITHMS", "Campaign", "HV_REFERENCE", "Objectives", "PENALTY", "TuneResult",
-           "check_resume", "g", "knee", "nondominated", "objectives", "tune", "tuned_plan",
-           "write_design"]
+           "check_resume", "choose", "dominates", "g", "knee", "nondominated", "objectives", "tune",
+           "tuned_plan", "write_design"]
