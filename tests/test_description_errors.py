@@ -750,6 +750,8 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("override_unknown", _split({"nope": 1.0}), r"\.parameters\[nope\]$"),
         ("override_constant", _split({"lam": 5.0}, constant=True), r"\.parameters\[lam\]$"),
         ("override_range", _split({"lam": -1.0}), r"\.parameters\[lam\]$"),
+        ("override_pil", lambda: sf.run_experiment(load_example().EXPERIMENT, tmp / "r", pil=True,
+                                                   parameters={"lam": 12.0}), r"^parameters$"),
         ("evaluate_master", lambda: sf.evaluate(_run(), {}, master="nope"), r"^master$"),
         # tune/space.py
         ("param_syntax", lambda: space.parse_dimension("lam"), r"^--param$"),

@@ -115,6 +115,9 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
     for run in runs:
         plan = run.controller.lower()
         ov = split(run, plan, parameters)
+        if pil and ov.controller:
+            raise DescriptionError("parameters", sorted(ov.controller), "PIL runs the firmware "
+                                   "with the declared values: no controller overrides with pil")
         run = with_plant_parameters(run, ov.plant)
         log(f"[{run.name}] controller {plan.name} (plan {plan.digest[:12]})")
         (out / f"{run.name}_plan.json").write_text(plan.json)
