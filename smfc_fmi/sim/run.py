@@ -11,12 +11,10 @@ from pathlib import Path
 import numpy as np
 
 from ..backends import NUMERICS, get
-from ..build.cffi_build import build_controller
 from ..build.fmu import controller_fmu
 from ..describe.experiment import Experiment, Run
 from ..errors import DescriptionError
 from ..plan import Plan
-from ..reference import ReferenceController
 from ..target.build import TARGET_NUMERICS
 from .evaluate import cosimulate_fmus
 from .fuzzy_plots import plot_plan
@@ -26,7 +24,7 @@ from .overrides import split, with_plant_parameters
 from .pil import pil_summary
 from .plant import copy_plant_fmu, plant_component
 from .plots import plot_comparison, plot_run
-from .sil import SteppedController
+from .sil import set_parameters, sil_controller
 
 Log = Callable[[str], None]
 
@@ -59,11 +57,7 @@ def sil(run: Run, plan: Plan, numeric: str, log: Log = print,
         parameters: Mapping[str, float] | None = None) -> tuple[Trajectory, dict]:
     """The cffi-built controller against the plant FMU, the reference in lockstep (both with
     the tunable controller ``parameters`` set)."""
-    impl, ref = build_controller(plan, numeric), ReferenceController(plan)
-    for name, value in (parameters or {}).items():
-        impl.set_parameter(name, value)
-        ref.set_parameter(name, value)
-    ctrl = SteppedController(plan, impl, ref)
+    ctrl = set_parameters(sil_controller(plan, numeric), parameters or {})
     plant = plant_component(run.plant)
     try:
         traj = closed_loop(run, ctrl, plant, plan.sample_time, _progress(log, f"SIL {numeric}"))

@@ -15,7 +15,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..build.cffi_build import build_controller
+from ..build.cffi_build import CController, build_controller
 from ..plan import Plan
 from ..reference import ReferenceController
 
@@ -147,6 +147,18 @@ class SteppedController:
 def sil_controller(plan: Plan, numeric: str = "float64") -> SteppedController:
     """The cffi build of ``plan`` in ``numeric`` with the float64 reference in lockstep."""
     return SteppedController(plan, build_controller(plan, numeric), ReferenceController(plan))
+
+
+def set_parameters(ctrl: SteppedController, values: Mapping[str, float]) -> SteppedController:
+    """``ctrl`` with tunable parameters set in the compiled controller and its reference."""
+    for stepper in (ctrl.impl, ctrl.shadow):
+        if stepper is None:
+            continue
+        for name, value in values.items():
+            if not isinstance(stepper, (CController, ReferenceController)):
+                raise TypeError(f"{type(stepper).__name__} takes no parameters")
+            stepper.set_parameter(name, value)
+    return ctrl
 
 
 def reference_controller(plan: Plan) -> SteppedController:

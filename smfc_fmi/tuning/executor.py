@@ -9,7 +9,9 @@ executor, so a seeded campaign gives the same front everywhere.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
@@ -91,10 +93,16 @@ class Serial:
 
 
 class Local:
-    """A pool of ``workers`` local processes."""
+    """A pool of ``workers`` local processes: forked from this one when it runs one thread
+    (cheap: the SPEC and builds are loaded already), else started by a fork server (forking a
+    process with threads, e.g. a Dask client's, can deadlock the child)."""
 
     def __init__(self, workers: int) -> None:
-        self.pool = ProcessPoolExecutor(max_workers=workers)
+        method = "fork" if threading.active_count() == 1 else "forkserver"
+        if method not in multiprocessing.get_all_start_methods():
+            method = "spawn"
+        self.pool = ProcessPoolExecutor(max_workers=workers,
+                                        mp_context=multiprocessing.get_context(method))
 
     def map(self, job: Job, points: Sequence[Mapping[str, float]],
             progress: Progress | None = None) -> list[Metrics]:
