@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import shutil
+import threading
 from collections import deque
 from collections.abc import Mapping, Sequence
 from ctypes import byref, c_bool, c_double, c_float, c_uint
@@ -23,6 +24,10 @@ from ..describe.plant import REAL_TYPES
 from ..errors import SimulationError
 
 _STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+#: fmpy changes the working directory while it loads an FMU's binary (and changes it back):
+#: one load at a time per process, so that threads (a Dask worker's) cannot leave each other
+#: in a directory that is then deleted
+FMPY_LOAD = threading.Lock()
 
 
 class FmuComponent:
@@ -112,9 +117,10 @@ class FmuComponent:
         except Exception:  # pragma: no cover - the proxy ships with fmpy's binaries
             pass
         self._callbacks = cb  # keep the ctypes callbacks alive
-        fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,
-                        modelIdentifier=md.coSimulation.modelIdentifier,
-                        instanceName=self.name)
+        with FMPY_LOAD:
+            fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,
+                            modelIdentifier=md.coSimulation.modelIdentifier,
+                            instanceName=self.name)
         self._instantiated(fmu, lambda: fmu.instantiate(callbacks=cb, loggingOn=logging_on))
         # the raw ctypes functions (argtypes set by fmpy): they return the status
         dll = fmu.dll
@@ -128,9 +134,10 @@ class FmuComponent:
         def log(env: Any, status: int, category: bytes, message: bytes) -> None:
             self._log(status, category, message)
 
-        fmu = FMU3Slave(guid=md.guid, unzipDirectory=self._dir,
-                        modelIdentifier=md.coSimulation.modelIdentifier,
-                        instanceName=self.name)
+        with FMPY_LOAD:
+            fmu = FMU3Slave(guid=md.guid, unzipDirectory=self._dir,
+                            modelIdentifier=md.coSimulation.modelIdentifier,
+                            instanceName=self.name)
         self._instantiated(fmu, lambda: fmu.instantiate(loggingOn=logging_on, logMessage=log))
         dll = fmu.dll
         self._get = {"Float64": dll.fmi3GetFloat64, "Float32": dll.fmi3GetFloat32}

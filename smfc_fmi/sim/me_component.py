@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SimulationError
+from .fmu_component import FMPY_LOAD
 
 #: the integrator (scipy.integrate.solve_ivp) and its tolerances
 METHOD = "DOP853"
@@ -63,8 +64,10 @@ class MeComponent:
         self._dir: str | None = extract(str(self.path))
         try:
             cls = FMU2Model if self.fmi_version == 2 else FMU3Model
-            fmu = cls(guid=md.guid, unzipDirectory=self._dir,
-                      modelIdentifier=md.modelExchange.modelIdentifier, instanceName=instance_name)
+            with FMPY_LOAD:  # fmpy changes the working directory while it loads the binary
+                fmu = cls(guid=md.guid, unzipDirectory=self._dir,
+                          modelIdentifier=md.modelExchange.modelIdentifier,
+                          instanceName=instance_name)
             v = self.fmi_version
             if v == 2:
                 self._call("fmi2Instantiate", fmu.instantiate, False, None, logging_on)
