@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 import shutil
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -18,14 +18,15 @@ from ..describe.system import System
 from ..errors import DescriptionError
 from ..plan import Plan
 from ..target.build import TARGET_NUMERICS
-from .fmu_component import FmuComponent
+from .evaluate import cosimulate_fmus
 from .fuzzy_plots import plot_plan
 from .loop import Trajectory, closed_loop
 from .metrics import summarize
+from .overrides import split, with_plant_parameters
 from .pil import pil_summary
 from .plant import copy_plant_fmu, plant_component
 from .plots import plot_comparison, plot_run
-from .sil import sil_controller
+from .sil import set_parameters, sil_controller
 from .system_run import run_by_system, system_entry
 
 Log = Callable[[str], None]
@@ -44,31 +45,29 @@ def _progress(log: Log, label: str) -> Callable[[float], None]:
 
 
 def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print,
+               parameters: Mapping[str, float] | None = None,
                numeric: str = "float64") -> Trajectory:
     """Controller FMU (in ``numeric``: q16.16 runs the fixed-point C) + plant FMU in the
     closed-loop master (fmpy FMU classes); both FMUs come from the build cache and are copied to
-    ``fmu_dir``."""
+    ``fmu_dir``; ``parameters`` are tunable controller parameters set before initialisation."""
     if run.master == "jacobi":
         if numeric != "float64":
             raise DescriptionError(f"run[{run.name}].master", run.master,
                                    f"a jacobi run co-simulates the float64 FMU, not {numeric}")
-        return run_by_system(run, fmu_dir)
+        return run_by_system(run, fmu_dir, parameters)
     ctrl_path = fmu_dir / (f"{plan.name}.fmu" if numeric == "float64"
                            else f"{plan.name}-{numeric}.fmu")
     shutil.copyfile(controller_fmu(plan, numeric), ctrl_path)
     plant_path = copy_plant_fmu(run.plant, fmu_dir)
-    ctrl = FmuComponent(ctrl_path, "controller")
-    plant = plant_component(run.plant, plant_path)
-    try:
-        return closed_loop(run, ctrl, plant, plan.sample_time, _progress(log, "co-simulation"))
-    finally:
-        ctrl.close()
-        plant.close()
+    return cosimulate_fmus(run, plan, ctrl_path, plant_path, parameters,
+                           _progress(log, "co-simulation"))
 
 
-def sil(run: Run, plan: Plan, numeric: str, log: Log = print) -> tuple[Trajectory, dict]:
-    """The cffi-built controller against the plant FMU, the reference in lockstep."""
-    ctrl = sil_controller(plan, numeric)
+def sil(run: Run, plan: Plan, numeric: str, log: Log = print,
+        parameters: Mapping[str, float] | None = None) -> tuple[Trajectory, dict]:
+    """The cffi-built controller against the plant FMU, the reference in lockstep (both with
+    the tunable controller ``parameters`` set)."""
+    ctrl = set_parameters(sil_controller(plan, numeric), parameters or {})
     plant = plant_component(run.plant)
     try:
         traj = closed_loop(run, ctrl, plant, plan.sample_time, _progress(log, f"SIL {numeric}"))
@@ -97,7 +96,8 @@ def unsupported(plan: Plan, numeric: str) -> str | None:
 
 def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = NUMERICS,
                    only: Sequence[str] | None = None, log: Log = print,
-                   plots: bool = True, pil: bool = False, master: str | None = None) -> dict:
+                   plots: bool = True, pil: bool = False, master: str | None = None,
+                   parameters: Mapping[str, float] | None = None) -> dict:
     """Run ``exp`` (or the runs named in ``only``); write everything under ``out`` (the PNG
     plots only with ``plots``). With ``pil`` each run of a target numeric (q16.16, float32) is
     also run processor-in-the-loop (``summary["pil"][run][numeric]``, :func:`.pil.pil_summary`).
@@ -108,6 +108,8 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
     The plots of every fuzzy system of a run's controller go to ``fuzzy/<run>/``.
     ``master`` ("gauss-seidel" or "jacobi") overrides every run's master; a
     :class:`~smfc_fmi.describe.system.System` entry runs through :func:`.system_run.system_entry`.
+    ``parameters`` overrides tunable controller and plant (``plant.NAME``) parameters of every
+    run at run time (:mod:`.overrides`; no C is rebuilt).
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -121,12 +123,21 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
     done: dict[str, tuple[Run, Trajectory]] = {}
     for run in runs:
         if isinstance(run, System):
+            if parameters:
+                raise DescriptionError("parameters", sorted(parameters), f"system {run.name} "
+                                       "takes its overrides as System.parameters "
+                                       "('component.parameter')")
             summary["runs"][run.name], summary["sil"][run.name] = system_entry(run, out, fmu_dir, log)
             continue
         plan = run.controller.lower()
+        ov = split(run, plan, parameters)
+        if pil and ov.controller:
+            raise DescriptionError("parameters", sorted(ov.controller), "PIL runs the firmware "
+                                   "with the declared values: no controller overrides with pil")
+        run = with_plant_parameters(run, ov.plant)
         log(f"[{run.name}] controller {plan.name} (plan {plan.digest[:12]})")
         (out / f"{run.name}_plan.json").write_text(plan.json)
-        traj = cosimulate(run, plan, fmu_dir, log)
+        traj = cosimulate(run, plan, fmu_dir, log, ov.controller)
         traj.write_csv(out / f"{run.name}.csv")
         metrics = summarize(run, traj)
         summary["sil"][run.name] = {}
@@ -136,7 +147,7 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
                 log(f"[{run.name}] SIL {numeric} skipped: {why}")
                 summary["sil"][run.name][numeric] = {"skipped": why}
                 continue
-            s_traj, rep = sil(run, plan, numeric, log)
+            s_traj, rep = sil(run, plan, numeric, log, ov.controller)
             s_traj.write_csv(out / f"{run.name}_sil_{numeric}.csv")
             rep["fmu_vs_sil_max_abs_diff"] = max_abs_difference(traj, s_traj)
             rep["metrics"] = summarize(run, s_traj)

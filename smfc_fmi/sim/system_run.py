@@ -5,7 +5,8 @@ system master (its ``master="jacobi"``), with the run's own column names."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -48,10 +49,16 @@ def system_entry(system: System, out: Path, fmu_dir: Path, log: Log = print) -> 
     return metrics, sil
 
 
-def run_by_system(run: Run, fmu_dir: Path | None = None) -> Trajectory:
+def run_by_system(run: Run, fmu_dir: Path | None = None,
+                  parameters: Mapping[str, float] | None = None) -> Trajectory:
     """``run`` co-simulated by the system master (its own ``master``), with the columns of
-    :func:`.loop.closed_loop` (time, plant outputs, references, controller outputs)."""
-    traj = run_system(run.system(), "fmu", fmu_dir)
+    :func:`.loop.closed_loop` (time, plant outputs, references, controller outputs);
+    ``parameters`` are tunable controller parameters set before initialisation."""
+    system = run.system()
+    if parameters:
+        system = replace(system, parameters={**system.parameters,
+                                             **{f"controller.{k}": v for k, v in parameters.items()}})
+    traj = run_system(system, "fmu", fmu_dir)
     y_names = list(dict.fromkeys([*run.measure.values(), *run.track]))
     cols = {"time": traj.time, **{y: traj[f"plant.{y}"] for y in y_names},
             **{r: traj[f"references.{r}"] for r in run.references},
