@@ -34,9 +34,9 @@ from smfc_fmi.describe import (
 )
 from smfc_fmi.describe.experiment import Experiment, Plant, Run
 from smfc_fmi.describe.fuzzy import grid_rules
-from smfc_fmi.describe.references import sinusoid
 from smfc_fmi.describe.fuzzy_blocks import SINGLETONS_4_4 as SINGLETONS  # Table 4.4's outputs
 from smfc_fmi.describe.fuzzy_blocks import TABLE_4_4  # as printed: rows s, columns ds, NB..PB
+from smfc_fmi.describe.references import sinusoid
 
 T = 1e-3
 LABELS = ("NB", "N", "Z", "P", "PB")

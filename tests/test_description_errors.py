@@ -38,9 +38,8 @@ from smfc_fmi.codegen import render_controller
 from smfc_fmi.codegen.plant_scaffold import new_plant
 from smfc_fmi.describe.fis import fis_text, load_fis, parse_fis
 from smfc_fmi.plan import Plan
-from smfc_fmi.sim import fuzzy_plots
-from smfc_fmi.sim.run import cosimulate
 from smfc_fmi.sim import fuzzy_plots, overrides
+from smfc_fmi.sim.run import cosimulate
 from smfc_fmi.spec_file import load_spec
 from smfc_fmi.target import build as tb
 from smfc_fmi.target import report

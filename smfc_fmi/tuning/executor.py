@@ -48,6 +48,9 @@ class Job:
             if s.experiment is None:
                 raise SimulationError(f"{self.spec} declares no EXPERIMENT")
             run = s.experiment.run(self.run)
+            if not isinstance(run, Run):
+                raise SimulationError(f"{self.spec}: {self.run} is a system; sweeps and tuning "
+                                      "take a run of one controller and one plant")
             _LOADED[key] = (run, s.plans[run.name])
         return _LOADED[key]
 
