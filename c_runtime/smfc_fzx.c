@@ -97,8 +97,10 @@ void smfc_it2_mf_eval_f(const smfc_it2_mf_f *mf, smfc_real x, smfc_real *lo, smf
     }
 }
 
-unsigned smfc_it2_eval_f(const smfc_it2_system_f *fs, const smfc_real *x,
-                         const smfc_it2_work_f *w, smfc_real *y, smfc_real *y_l, smfc_real *y_r)
+/* smfc_it2_eval_f and smfc_it2o_eval_f (order NULL: the reducer sorts) */
+SMFC_BODY unsigned it2_eval(const smfc_it2_system_f *fs, const unsigned short *order,
+                            const smfc_real *x, const smfc_it2_work_f *w, smfc_real *y,
+                            smfc_real *y_l, smfc_real *y_r)
 {
     unsigned offset[SMFC_MAX_INPUTS];
     unsigned j;
@@ -131,8 +133,12 @@ unsigned smfc_it2_eval_f(const smfc_it2_system_f *fs, const smfc_real *x,
         }
     }
     if (fired && any &&
-        smfc_tr_reduce_f(fs->reducer, fs->c_lo, fs->c_hi, w->f_lo, w->f_hi, fs->n_rules, fs->q,
-                         fs->no_fire, fs->no_fire, w->work, y_l, y_r) == SMFC_TR_OK) {
+        (order != NULL ? smfc_tr_reduce_ordered_f(fs->reducer, fs->c_lo, fs->c_hi, w->f_lo,
+                                                  w->f_hi, fs->n_rules, order, fs->q, fs->no_fire,
+                                                  fs->no_fire, w->work, y_l, y_r)
+                       : smfc_tr_reduce_f(fs->reducer, fs->c_lo, fs->c_hi, w->f_lo, w->f_hi,
+                                          fs->n_rules, fs->q, fs->no_fire, fs->no_fire, w->work,
+                                          y_l, y_r)) == SMFC_TR_OK) {
         *y = SMFC_R(0.5) * (*y_l + *y_r);
         return 0u;
     }
@@ -140,4 +146,17 @@ unsigned smfc_it2_eval_f(const smfc_it2_system_f *fs, const smfc_real *x,
     *y_r = fs->no_fire;
     *y = fs->no_fire;
     return SMFC_FLAG_NO_FIRE;
+}
+
+unsigned smfc_it2_eval_f(const smfc_it2_system_f *fs, const smfc_real *x,
+                         const smfc_it2_work_f *w, smfc_real *y, smfc_real *y_l, smfc_real *y_r)
+{
+    return it2_eval(fs, NULL, x, w, y, y_l, y_r);
+}
+
+unsigned smfc_it2o_eval_f(const smfc_it2_system_f *fs, const unsigned short *order,
+                          const smfc_real *x, const smfc_it2_work_f *w, smfc_real *y, smfc_real *y_l,
+                          smfc_real *y_r)
+{
+    return it2_eval(fs, order, x, w, y, y_l, y_r);
 }

@@ -84,6 +84,12 @@ void smfc_it2_mf_eval_f(const smfc_it2_mf_f *mf, smfc_real x, smfc_real *lo, smf
 unsigned smfc_it2_eval_f(const smfc_it2_system_f *fs, const smfc_real *x,
                          const smfc_it2_work_f *w, smfc_real *y, smfc_real *y_l, smfc_real *y_r);
 
+/* smfc_it2_eval_f with the consequent orders of the sorting reducers decided at generation:
+ * order[0..2n) as smfc_tr_reduce_ordered_f takes it (NULL: sorted in the step) */
+unsigned smfc_it2o_eval_f(const smfc_it2_system_f *fs, const unsigned short *order,
+                          const smfc_real *x, const smfc_it2_work_f *w, smfc_real *y,
+                          smfc_real *y_l, smfc_real *y_r);
+
 #ifdef __cplusplus
 }
 #endif

@@ -254,8 +254,10 @@ static SMFC_COLD int far_firings(const smfc_it2_system_q *fs, const smfc_q *x, c
     return scale != 0xFFFFFFFFu;
 }
 
-unsigned smfc_it2_eval_q(const smfc_it2_system_q *fs, const smfc_q *x,
-                         const smfc_it2_work_q *w, smfc_q *y, smfc_q *y_l, smfc_q *y_r)
+/* smfc_it2_eval_q and smfc_it2o_eval_q (order NULL: the reducer sorts) */
+SMFC_BODY unsigned it2_eval(const smfc_it2_system_q *fs, const unsigned short *order,
+                            const smfc_q *x, const smfc_it2_work_q *w, smfc_q *y,
+                            smfc_q *y_l, smfc_q *y_r)
 {
     unsigned offset[SMFC_MAX_INPUTS];
     unsigned j;
@@ -312,9 +314,13 @@ unsigned smfc_it2_eval_q(const smfc_it2_system_q *fs, const smfc_q *x,
         /* every rule in some tail: recompute with a shared exponent (smfc_fzx_q.c above) */
         any = top >= 0x20000000u ? 1 : far_firings(fs, x, w);
     }
-    if (any && smfc_tr_reduce_q(fs->reducer, fs->c_lo, fs->c_hi, w->f_lo, w->f_hi, fs->n_rules,
-                               fs->q, fs->no_fire, fs->no_fire, w->work, y_l, y_r) ==
-                   SMFC_TR_OK) {
+    if (any && (order != NULL ? smfc_tr_reduce_ordered_q(fs->reducer, fs->c_lo, fs->c_hi,
+                                                         w->f_lo, w->f_hi, fs->n_rules, order,
+                                                         fs->q, fs->no_fire, fs->no_fire,
+                                                         w->work, y_l, y_r)
+                              : smfc_tr_reduce_q(fs->reducer, fs->c_lo, fs->c_hi, w->f_lo,
+                                                 w->f_hi, fs->n_rules, fs->q, fs->no_fire,
+                                                 fs->no_fire, w->work, y_l, y_r)) == SMFC_TR_OK) {
         *y = (smfc_q)smfc_round_shr_q((int64_t)*y_l + *y_r, 1u);
         return 0u;
     }
@@ -322,4 +328,17 @@ unsigned smfc_it2_eval_q(const smfc_it2_system_q *fs, const smfc_q *x,
     *y_r = fs->no_fire;
     *y = fs->no_fire;
     return SMFC_FLAG_NO_FIRE;
+}
+
+unsigned smfc_it2_eval_q(const smfc_it2_system_q *fs, const smfc_q *x,
+                         const smfc_it2_work_q *w, smfc_q *y, smfc_q *y_l, smfc_q *y_r)
+{
+    return it2_eval(fs, NULL, x, w, y, y_l, y_r);
+}
+
+unsigned smfc_it2o_eval_q(const smfc_it2_system_q *fs, const unsigned short *order,
+                          const smfc_q *x, const smfc_it2_work_q *w, smfc_q *y, smfc_q *y_l,
+                          smfc_q *y_r)
+{
+    return it2_eval(fs, order, x, w, y, y_l, y_r);
 }

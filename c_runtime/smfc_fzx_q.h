@@ -88,6 +88,12 @@ void smfc_it2_mf_eval_q(const smfc_it2_mf_q *mf, smfc_q x, smfc_q *lo, smfc_q *h
 unsigned smfc_it2_eval_q(const smfc_it2_system_q *fs, const smfc_q *x,
                          const smfc_it2_work_q *w, smfc_q *y, smfc_q *y_l, smfc_q *y_r);
 
+/* smfc_it2_eval_q with the consequent orders of the sorting reducers decided at generation
+ * (smfc_tr_reduce_ordered_q; NULL: sorted in the step) */
+unsigned smfc_it2o_eval_q(const smfc_it2_system_q *fs, const unsigned short *order,
+                          const smfc_q *x, const smfc_it2_work_q *w, smfc_q *y, smfc_q *y_l,
+                          smfc_q *y_r);
+
 #ifdef __cplusplus
 }
 #endif

@@ -84,6 +84,15 @@
 extern "C" {
 #endif
 
+/* the body of a runtime function and of its variant taking a table decided at generation: inlined
+ * into both, so that the plain function (the table NULL) folds the variant's code away and costs
+ * what it did alone (GNU C; elsewhere an ordinary static function) */
+#if defined(__GNUC__)
+#define SMFC_BODY static inline __attribute__((always_inline))
+#else
+#define SMFC_BODY static
+#endif
+
 #if defined(SMFC_NUMERIC_FLOAT64)
 /** The float type of the float runtime (_f functions). */
 typedef double smfc_real;

@@ -836,10 +836,21 @@ TR_OUTLINE static int wm_mid(const smfc_real *c_lo, const smfc_real *c_hi, const
     return SMFC_TR_OK;
 }
 
-int smfc_tr_reduce_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
-                     const smfc_real *f_lo, const smfc_real *f_hi, size_t n, smfc_real q,
-                     smfc_real no_fire_l, smfc_real no_fire_r, smfc_tr_slot_f *work,
-                     smfc_real *y_l, smfc_real *y_r)
+/* km, ekm, iasc, eiasc with the two orders of the ends given (order[0..2n), see smfc_tr.h) */
+TR_OUTLINE static int given_sides(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
+                                  const smfc_real *f_lo, const smfc_real *f_hi,
+                                  const unsigned short *order, size_t n, smfc_tr_slot_f *work,
+                                  smfc_real *y_l, smfc_real *y_r)
+{
+    ordered_sides(m, c_lo, c_hi, f_lo, f_hi, order, n, work, y_l, y_r);
+    return SMFC_TR_OK;
+}
+
+/* smfc_tr_reduce_f and smfc_tr_reduce_ordered_f (order NULL: sort in the step) */
+SMFC_BODY int reduce(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
+                     const smfc_real *f_lo, const smfc_real *f_hi, size_t n,
+                     const unsigned short *order, smfc_real q, smfc_real no_fire_l,
+                     smfc_real no_fire_r, smfc_tr_slot_f *work, smfc_real *y_l, smfc_real *y_r)
 {
     const int sorting = (unsigned)m <= (unsigned)SMFC_TR_SORTFREE;
     int rc = begin(c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, sorting, work, y_l, y_r);
@@ -863,7 +874,27 @@ int smfc_tr_reduce_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c
         return first_order_sides(c_lo, c_hi, f_lo, f_hi, n, y_l, y_r);
     case SMFC_TR_WM:
         return wm_mid(c_lo, c_hi, f_lo, f_hi, n, y_l, y_r);
-    default: /* km, ekm, iasc, eiasc */
+    default: /* km, ekm, iasc, eiasc: sorted here unless the orders are given */
+        if (order != NULL) {
+            return given_sides(m, c_lo, c_hi, f_lo, f_hi, order, n, work, y_l, y_r);
+        }
         return sorted_sides(m, c_lo, c_hi, f_lo, f_hi, n, work, y_l, y_r);
     }
+}
+
+int smfc_tr_reduce_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
+                     const smfc_real *f_lo, const smfc_real *f_hi, size_t n, smfc_real q,
+                     smfc_real no_fire_l, smfc_real no_fire_r, smfc_tr_slot_f *work,
+                     smfc_real *y_l, smfc_real *y_r)
+{
+    return reduce(m, c_lo, c_hi, f_lo, f_hi, n, NULL, q, no_fire_l, no_fire_r, work, y_l, y_r);
+}
+
+int smfc_tr_reduce_ordered_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
+                             const smfc_real *f_lo, const smfc_real *f_hi, size_t n,
+                             const unsigned short *order, smfc_real q, smfc_real no_fire_l,
+                             smfc_real no_fire_r, smfc_tr_slot_f *work, smfc_real *y_l,
+                             smfc_real *y_r)
+{
+    return reduce(m, c_lo, c_hi, f_lo, f_hi, n, order, q, no_fire_l, no_fire_r, work, y_l, y_r);
 }

@@ -66,6 +66,17 @@ int smfc_tr_reduce_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c
                      smfc_real no_fire_l, smfc_real no_fire_r, smfc_tr_slot_f *work,
                      smfc_real *y_l, smfc_real *y_r);
 
+/* smfc_tr_reduce_f with the orders of the two ends decided at generation (constant
+ * consequents): order[0..n) lists the rules by ascending c_lo, order[n..2n) by ascending -c_hi,
+ * ties in rule order each (the order the sorts give). km, ekm, iasc and eiasc then load the
+ * ends in that order instead of sorting them (same slots, same result bit for bit); order NULL
+ * or another method: smfc_tr_reduce_f. */
+int smfc_tr_reduce_ordered_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
+                             const smfc_real *f_lo, const smfc_real *f_hi, size_t n,
+                             const unsigned short *order, smfc_real q, smfc_real no_fire_l,
+                             smfc_real no_fire_r, smfc_tr_slot_f *work, smfc_real *y_l,
+                             smfc_real *y_r);
+
 /* the four Wu-Mendel bounds {y_l lower, y_l upper, y_r lower, y_r upper} */
 int smfc_tr_wm_bounds_f(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
                         const smfc_real *f_hi, size_t n, smfc_real no_fire_l,

@@ -443,10 +443,11 @@ int smfc_tr_wm_bounds_q(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_
     return SMFC_TR_OK;
 }
 
-int smfc_tr_reduce_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
-                     const smfc_q *f_lo, const smfc_q *f_hi, size_t n, smfc_q q,
-                     smfc_q no_fire_l, smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l,
-                     smfc_q *y_r)
+/* smfc_tr_reduce_q and smfc_tr_reduce_ordered_q (order NULL: sort in the step) */
+SMFC_BODY int reduce(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
+                     const smfc_q *f_lo, const smfc_q *f_hi, size_t n,
+                     const unsigned short *order, smfc_q q, smfc_q no_fire_l, smfc_q no_fire_r,
+                     smfc_tr_slot_q *work, smfc_q *y_l, smfc_q *y_r)
 {
     const int sorting = m == SMFC_TR_KM || m == SMFC_TR_EKM || m == SMFC_TR_IASC ||
                         m == SMFC_TR_EIASC || m == SMFC_TR_SORTFREE;
@@ -516,6 +517,10 @@ int smfc_tr_reduce_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
     }
     default: { /* the sorting methods: y_l on c_lo, then y_r on -c_hi in the same work */
         smfc_q yl;
+        if (order != NULL) { /* the orders decided at generation */
+            ordered_sides(m, c_lo, c_hi, f_lo, f_hi, order, n, work, y_l, y_r);
+            return SMFC_TR_OK;
+        }
         load_sorted(c_lo, 0, f_lo, f_hi, n, work);
         yl = on_sorted(m, work, n, 0);
         load_sorted(c_hi, 1, f_lo, f_hi, n, work);
@@ -524,4 +529,20 @@ int smfc_tr_reduce_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
         return SMFC_TR_OK;
     }
     }
+}
+
+int smfc_tr_reduce_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
+                     const smfc_q *f_lo, const smfc_q *f_hi, size_t n, smfc_q q,
+                     smfc_q no_fire_l, smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l,
+                     smfc_q *y_r)
+{
+    return reduce(m, c_lo, c_hi, f_lo, f_hi, n, NULL, q, no_fire_l, no_fire_r, work, y_l, y_r);
+}
+
+int smfc_tr_reduce_ordered_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
+                             const smfc_q *f_lo, const smfc_q *f_hi, size_t n,
+                             const unsigned short *order, smfc_q q, smfc_q no_fire_l,
+                             smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l, smfc_q *y_r)
+{
+    return reduce(m, c_lo, c_hi, f_lo, f_hi, n, order, q, no_fire_l, no_fire_r, work, y_l, y_r);
 }

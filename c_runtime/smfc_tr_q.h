@@ -63,6 +63,13 @@ int smfc_tr_reduce_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
                      smfc_q no_fire_l, smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l,
                      smfc_q *y_r);
 
+/* smfc_tr_reduce_q with the orders of the two ends decided at generation (smfc_tr.h:
+ * smfc_tr_reduce_ordered_f; the orders of the Q values) */
+int smfc_tr_reduce_ordered_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
+                             const smfc_q *f_lo, const smfc_q *f_hi, size_t n,
+                             const unsigned short *order, smfc_q q, smfc_q no_fire_l,
+                             smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l, smfc_q *y_r);
+
 /* the four Wu-Mendel bounds {y_l lower, y_l upper, y_r lower, y_r upper} */
 int smfc_tr_wm_bounds_q(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
                         const smfc_q *f_hi, size_t n, smfc_q no_fire_l, smfc_q no_fire_r,

@@ -1,7 +1,8 @@
 /*
  * smfc_tr_shared.h -- the parts of the type reducers that are the same in both arithmetics:
  * the dispatch of the four sorting methods (KM, EKM, IASC, EIASC) on one sorted end, and the
- * extent of the fired consequents (Wu-Mendel). Private to smfc_tr.c and smfc_tr_q.c: each
+ * extent of the fired consequents (Wu-Mendel), and the sorting methods on ends whose order was
+ * decided at generation (constant consequents: no sort in the step). Private to smfc_tr.c and smfc_tr_q.c: each
  * defines SMFC_TR_VALUE (its number type) and SMFC_TR_SLOT (its slot type) and the four static
  * *_sorted functions, then includes this file once.
  */
@@ -75,6 +76,38 @@ static void wm_no_fire(SMFC_TR_VALUE bounds[4], SMFC_TR_VALUE no_fire_l, SMFC_TR
     bounds[1] = no_fire_l;
     bounds[2] = no_fire_r;
     bounds[3] = no_fire_r;
+}
+
+/* r[0..n) = the rules in the order ord[0..n) (x = c, or -c when neg, rule index in lam): one
+ * end loaded in the order the generator sorted it to (ascending x, ties in rule order: the
+ * order the sorts of the including file produce, so the slots are theirs exactly) */
+static void load_ordered(const SMFC_TR_VALUE *c, int neg, const SMFC_TR_VALUE *f_lo,
+                         const SMFC_TR_VALUE *f_hi, const unsigned short *ord, size_t n,
+                         SMFC_TR_SLOT *r)
+{
+    size_t j;
+    for (j = 0; j < n; j++) {
+        const unsigned i = ord[j];
+        r[j].x = neg ? -c[i] : c[i];
+        r[j].f_lo = f_lo[i];
+        r[j].f_hi = f_hi[i];
+        r[j].lam = i;
+    }
+}
+
+/* km, ekm, iasc or eiasc (m) on valid inputs whose two orders are given: order[0..n) sorts the
+ * y_l end (x = c_lo), order[n..2n) the y_r end (x = -c_hi); work[0..n) holds one end at a time */
+static void ordered_sides(smfc_tr_method m, const SMFC_TR_VALUE *c_lo, const SMFC_TR_VALUE *c_hi,
+                          const SMFC_TR_VALUE *f_lo, const SMFC_TR_VALUE *f_hi,
+                          const unsigned short *order, size_t n, SMFC_TR_SLOT *work,
+                          SMFC_TR_VALUE *y_l, SMFC_TR_VALUE *y_r)
+{
+    SMFC_TR_VALUE yl;
+    load_ordered(c_lo, 0, f_lo, f_hi, order, n, work);
+    yl = on_sorted(m, work, n, 0);
+    load_ordered(c_hi, 1, f_lo, f_hi, order + n, n, work);
+    *y_r = -on_sorted(m, work, n, 1);
+    *y_l = yl;
 }
 
 #undef SMFC_TR_VALUE

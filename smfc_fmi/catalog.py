@@ -697,6 +697,9 @@ REDUCERS: Mapping[str, Enumerated] = {r.name: r for r in (
     Enumerated("first_order", 7, "SMFC_TR_", "first-order approximation of KM (3.83, 3.89)"),
     Enumerated("wm", 8, "SMFC_TR_", "Wu-Mendel uncertainty bounds, midpoints"),
 )}
+#: the reducers that sort both ends by the consequents (the order of constant consequents is
+#: decided at generation: smfc_tr_reduce_ordered_f / _q)
+SORTING_REDUCERS = frozenset({"km", "ekm", "iasc", "eiasc"})
 
 
 #: return codes of the type reducers (c_runtime/smfc_tr.h, smfc_tr_q.h)

@@ -10,7 +10,7 @@ templates'.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -49,6 +49,25 @@ def mamdani_tables(fs: FuzzySystem, grade: Callable[[float], str], value: Callab
             "points": _chunks([value(x) for x in fs.samples]) if fs.it2 else None,
             "lo": value(out.range[0]), "dx": value(fs.step), "ctype": ctype,
             "range": out.range, "name": out.name}
+
+
+#: most rules an order table indexes (unsigned short entries)
+MAX_ORDERED_RULES = 65535
+
+
+def consequent_order(fs: FuzzySystem, c_lo: Sequence[float], c_hi: Sequence[float]) -> list[str] | None:
+    """Initialiser lines of the two consequent orders a sorting reducer would sort an IT2
+    system's constant consequents into (``c_lo``, ``c_hi``: the values as the backend stores
+    them): the rules by ascending c_lo, then by ascending -c_hi, ties in rule order, as the
+    runtime's sorts order the pairs (x, rule). None when the step sorts (another reducer, rule
+    semantics of c_runtime/smfc_mam*, too many rules)."""
+    n = len(c_lo)
+    if (not fs.it2 or fs.mamdani or fs.extended_rules or fs.reducer not in catalog.SORTING_REDUCERS
+            or n > MAX_ORDERED_RULES):
+        return None
+    left = sorted(range(n), key=lambda r: (c_lo[r], r))
+    right = sorted(range(n), key=lambda r: (-c_hi[r], r))
+    return _chunks([f"{r}u" for r in left], 10) + _chunks([f"{r}u" for r in right], 10)
 
 
 @dataclass(frozen=True)

@@ -46,6 +46,7 @@ from .base import (
     Printer,
     c_name,
     comment,
+    consequent_order,
     domain_check,
     mamdani_tables,
     uses_rules,
@@ -688,7 +689,8 @@ class FixedPrinter(Printer):
             ctx.update(mam=mam, q=f"{sq['q']} /* q = {fs.q!r} */")
         elif fs.it2:
             ctx.update(c_lo=[str(c) for c in sq["c_lo"]], c_hi=[str(c) for c in sq["c_hi"]],
-                       q=f"{sq['q']} /* q = {fs.q!r} */")
+                       q=f"{sq['q']} /* q = {fs.q!r} */",
+                       cons_order=consequent_order(fs, sq["c_lo"], sq["c_hi"]))
         else:
             if not sq["order"]:
                 ctx["cons"] = [str(c) for c in sq["cons"]]

@@ -25,6 +25,7 @@ from .base import (
     Printer,
     c_name,
     comment,
+    consequent_order,
     domain_check,
     mamdani_tables,
     uses_rules,
@@ -111,8 +112,11 @@ class FloatPrinter(Printer):
             ctx["mam"] = mamdani_tables(fs, lit, lit, "smfc_real")
             ctx.update(q=f"{lit(fs.q)} /* q */", cons_type="smfc_real")
         elif fs.it2:
+            stored = self.backend.stored
             ctx.update(c_lo=[lit(c) for c in fs.c_lo], c_hi=[lit(c) for c in fs.c_hi],
-                       q=f"{lit(fs.q)} /* q */", cons_type="smfc_real")
+                       q=f"{lit(fs.q)} /* q */", cons_type="smfc_real",
+                       cons_order=consequent_order(fs, [stored(c) for c in fs.c_lo],
+                                                   [stored(c) for c in fs.c_hi]))
         elif fs.order:
             ctx.update(cons_type="smfc_real",
                        tsk={"rows": [", ".join(lit(v) for v in r) for r in fs.consequents],
@@ -137,6 +141,10 @@ class FloatBackend(Backend):
 
     def printer(self, ir: StepIR) -> FloatPrinter:
         return FloatPrinter(self, ir)
+
+    def stored(self, v: float) -> float:
+        """The value of ``v`` as smfc_real holds it."""
+        return float(np.float32(v)) if self.name == "float32" else float(v)
 
     def literal(self, v: float) -> str:
         """An exact C literal (infinities: HUGE_VAL / HUGE_VALF)."""
