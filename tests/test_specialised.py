@@ -1,0 +1,87 @@
+"""Fuzzy systems specialised at generation (issue 12 part 1): the consequent order of the
+sorting reducers is decided by the generator, and the step then equals the step that sorts,
+bit for bit, in every numeric -- ties included (equal consequents, and consequents that only
+become equal once rounded to float32 or Q16.16)."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from conftest import ROOT, load_example
+
+import smfc_fmi as sf
+from smfc_fmi import catalog
+from smfc_fmi.backends import base, fixed, floating
+from smfc_fmi.build.cffi_build import build_controller
+from smfc_fmi.codegen.render import render_controller
+
+EX = load_example(ROOT / "examples" / "it2_pendulum.py")
+TABLE = [["A", "B", "C"], ["D", "E", "F"], ["G", "H", "A"]]
+#: intervals with ties in c_lo and in c_hi, -0.0 against 0.0, and the c_lo of rules D, E in
+#: the opposite order in float64 and equal (so in rule order) in float32
+CONS = {"A": (-1.0, -0.5), "B": (-0.5, -0.5), "C": (-1.0, 0.0), "D": (0.1 + 1e-9, 0.3),
+        "E": (0.1, 0.3 + 1e-7), "F": (0.3, 1.0), "G": (-0.0, 0.5), "H": (0.0, 0.3)}
+SORTING = sorted(catalog.SORTING_REDUCERS)
+NUMERICS = ("float64", "float32", "q16.16")
+
+
+def _plan(name: str) -> sf.plan.Plan:
+    c = sf.Controller(name, 0.01)
+    a, b = c.input("a", range=(-1.0, 1.0)), c.input("b", range=(-1.0, 1.0))
+    for m in SORTING:
+        fs = sf.IT2FuzzySystem(f"fz_{m}", [EX.it2_variable("s_n", 3), EX.it2_variable("ds_n", 3)],
+                               sf.grid_rules(TABLE), CONS, reducer=m)
+        c.output(f"y_{m}", c.signal(f"y_{m}", fs(a, b)))
+    return c.lower()
+
+
+@pytest.fixture(scope="module")
+def pair(tmp_path_factory):
+    """Per numeric: the controller with the generated orders and the same one sorting."""
+    root = tmp_path_factory.mktemp("spec")
+    out = {}
+    for numeric in NUMERICS:
+        given = build_controller(_plan("spec_given"), numeric, build_root=root)
+        with pytest.MonkeyPatch.context() as mp:
+            for mod in (floating, fixed):
+                mp.setattr(mod, "consequent_order", lambda *a: None)
+            sorting = build_controller(_plan("spec_sorting"), numeric, build_root=root)
+        out[numeric] = (given, sorting)
+    return out
+
+
+def test_the_order_is_generated_only_for_sorting_reducers():
+    plan = _plan("spec_text")
+    text = render_controller(plan, "float64")["spec_text.c"]
+    assert text.count("smfc_it2o_eval_f(") == len(SORTING)
+    for fs in plan.fuzzy_systems:
+        order = base.consequent_order(fs, fs.c_lo, fs.c_hi)
+        assert order is not None
+        ids = [int(v[:-1]) for ln in order for v in ln.split(", ")]
+        n = fs.n_rules
+        assert sorted(ids[:n]) == list(range(n)) == sorted(ids[n:])
+        assert [fs.c_lo[r] for r in ids[:n]] == sorted(fs.c_lo)
+    it2 = EX.switching_system("sortfree")
+    c = sf.Controller("spec_sf", 0.01)
+    c.output("y", c.signal("y", it2(c.input("a"), c.input("b"))))
+    fs = c.lower().fuzzy_systems[0]
+    assert base.consequent_order(fs, fs.c_lo, fs.c_hi) is None
+    # rules 3 and 4 (D, E): E first in float64, a tie in float32 (so D first)
+    tables = {n: render_controller(plan, n)["spec_text.c"] for n in ("float64", "float32")}
+    heads = {n: t.split("spec_text_fz_eiasc_order[2 * 9] = {")[1].split("\n")[1].strip()
+             for n, t in tables.items()}
+    assert heads == {"float64": "0u, 2u, 8u, 1u, 6u, 7u, 4u, 3u, 5u,",
+                     "float32": "0u, 2u, 8u, 1u, 6u, 7u, 3u, 4u, 5u,"}
+
+@pytest.mark.parametrize("numeric", NUMERICS)
+def test_generated_order_equals_the_sort_bit_for_bit(pair, numeric):
+    given, sorting = pair[numeric]
+    grid = np.linspace(-1.2, 1.2, 37)
+    rows = np.array(list(itertools.product(grid, grid)) + [[0.5, 0.5], [-1.0, 1.0]])
+    y1, f1 = given.step_batch(rows)
+    y2, f2 = sorting.step_batch(rows)
+    assert np.array_equal(f1, f2)
+    assert np.array_equal(y1.view(np.uint64), y2.view(np.uint64))
+    assert np.ptp(y1, axis=0).min() > 0.5  # the outputs move over the grid
