@@ -7,38 +7,21 @@
 #endif
 #include "smfc_fuzzy.h"
 
-static smfc_real clip01(smfc_real y)
-{
-    if (y > SMFC_R(1.0)) {
-        y = SMFC_R(1.0);
-    }
-    if (y < SMFC_R(0.0)) {
-        y = SMFC_R(0.0);
-    }
-    return y;
-}
-
 smfc_real smfc_mf_eval_f(const smfc_mf_f *mf, smfc_real x)
 {
-    const smfc_real *p = mf->p;
     switch (mf->kind) {
-    case SMFC_MF_TRAP: {
-        const smfc_real u = (x - p[0]) * p[2];
-        const smfc_real v = (p[1] - x) * p[3];
-        return clip01(u < v ? u : v);
-    }
+    case SMFC_MF_TRAP:
+        return smfc_mf_trap_f(mf, x);
     case SMFC_MF_LSHOULDER:
-        return clip01((p[0] - x) * p[1]);
+        return smfc_mf_lshoulder_f(mf, x);
     case SMFC_MF_RSHOULDER:
-        return clip01((x - p[0]) * p[1]);
-    case SMFC_MF_GAUSS: {
-        const smfc_real d = x - p[0];
-        return smfc_exp_f(-(d * d) * p[1]);
-    }
+        return smfc_mf_rshoulder_f(mf, x);
+    case SMFC_MF_GAUSS:
+        return smfc_mf_gauss_f(mf, x);
     case SMFC_MF_BELL:
-        return SMFC_R(1.0) / (SMFC_R(1.0) + smfc_pow_f(smfc_abs_f((x - p[0]) * p[1]), p[2]));
+        return smfc_mf_bell_f(mf, x);
     case SMFC_MF_SIGMOID:
-        return SMFC_R(1.0) / (SMFC_R(1.0) + smfc_exp_f(-(p[0] * (x - p[1]))));
+        return smfc_mf_sigmoid_f(mf, x);
     default:
         return SMFC_R(0.0);
     }

@@ -61,6 +61,65 @@ typedef struct {
 /* grade of x in one membership function (0 for an unknown kind) */
 smfc_real smfc_mf_eval_f(const smfc_mf_f *mf, smfc_real x);
 
+/* ---- each kind on its own: what smfc_mf_eval_f switches to, and what a step specialised at
+ * generation calls directly (the kind known then; the coefficients read from the constant
+ * table, which the compiler folds) ---- */
+
+static inline smfc_real smfc_clip01_f(smfc_real y)
+{
+    if (y > SMFC_R(1.0)) {
+        y = SMFC_R(1.0);
+    }
+    if (y < SMFC_R(0.0)) {
+        y = SMFC_R(0.0);
+    }
+    return y;
+}
+
+/* (3.9) clip01(min((x-a) ka, (d-x) kd)) */
+static inline smfc_real smfc_mf_trap_f(const smfc_mf_f *mf, smfc_real x)
+{
+    const smfc_real u = (x - mf->p[0]) * mf->p[2];
+    const smfc_real v = (mf->p[1] - x) * mf->p[3];
+    return smfc_clip01_f(u < v ? u : v);
+}
+
+static inline smfc_real smfc_mf_lshoulder_f(const smfc_mf_f *mf, smfc_real x)
+{
+    return smfc_clip01_f((mf->p[0] - x) * mf->p[1]);
+}
+
+static inline smfc_real smfc_mf_rshoulder_f(const smfc_mf_f *mf, smfc_real x)
+{
+    return smfc_clip01_f((x - mf->p[0]) * mf->p[1]);
+}
+
+/* (3.7, 6.203) exp(-(x-m)^2 k) */
+static inline smfc_real smfc_mf_gauss_f(const smfc_mf_f *mf, smfc_real x)
+{
+    const smfc_real d = x - mf->p[0];
+    return smfc_exp_f(-(d * d) * mf->p[1]);
+}
+
+/* (3.8) 1 / (1 + |(x-c) ia|^(2b)) */
+static inline smfc_real smfc_mf_bell_f(const smfc_mf_f *mf, smfc_real x)
+{
+    return SMFC_R(1.0) /
+           (SMFC_R(1.0) + smfc_pow_f(smfc_abs_f((x - mf->p[0]) * mf->p[1]), mf->p[2]));
+}
+
+/* (3.6) 1 / (1 + exp(-(a (x-m)))) */
+static inline smfc_real smfc_mf_sigmoid_f(const smfc_mf_f *mf, smfc_real x)
+{
+    return SMFC_R(1.0) / (SMFC_R(1.0) + smfc_exp_f(-(mf->p[0] * (x - mf->p[1]))));
+}
+
+/* the minimum t-norm's step f <- min(f, g) as the engines take it (a NaN g leaves f) */
+static inline smfc_real smfc_tnorm_min_f(smfc_real f, smfc_real g)
+{
+    return g < f ? g : f;
+}
+
 /*
  * Evaluate fs at x[0..n_inputs-1] into *y: y = sum(f_i y_i) / sum(f_i) (3.20) with the rule
  * outputs y_i = rows[i][0] + sum_j rows[i][1 + j] x_j (first-order TSK) when tsk is not NULL,

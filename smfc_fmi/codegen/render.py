@@ -22,6 +22,7 @@ from ..paths import runtime_dir
 from ..plan import FuzzyStep, FuzzySystem, Plan
 from .jinja import environment
 from .runtime_version import RUNTIME_VERSION
+from .specialise import straight
 
 #: the documented build line of a generated directory (contraction off: see smfc_runtime.h)
 BUILD_LINE = "cc -std=c99 -ffp-contract=off *.c -lm"
@@ -118,7 +119,8 @@ def _system(printer: Printer, plan: Plan, fs: FuzzySystem) -> dict[str, Any]:
         aggregation=catalog.AGGREGATIONS[fs.aggregation].enum if fs.mamdani else "",
         defuzz=catalog.DEFUZZ[fs.defuzz if fs.type == "mamdani" else "centroid"].enum,
         reducer=catalog.REDUCERS[fs.reducer if fs.it2 else "km"].enum,
-        n_grades=sum(len(i.mfs) for i in fs.inputs),
+        n_grades=sum(len(i.mfs) for i in fs.inputs), tnorm_name=fs.tnorm,
+        straight=straight(fs, f"{plan.name}_{fs.name}", printer.backend),
         title=comment(f"{kind} {fs.name}: {len(fs.inputs)} input(s), {fs.n_rules} rule(s), "
                       f"t-norm {fs.tnorm}, {_how(fs)}{ctx['note']}"))
     return ctx

@@ -1,0 +1,51 @@
+"""A fuzzy system's evaluation specialised at generation (issue 12): what is constant then is
+decided then. The MF kind of every grade and the t-norm are chosen here (no runtime switch),
+the rule table becomes one line per rule (no index indirection), and the consequents stay in
+their constant table, which the compiler folds. The arithmetic is the runtime engine's
+operation for operation (c_runtime/smfc_fuzzy.c: f = ((1 g_1) g_2 ..., min from 1, then
+num + f c and den + f in rule order), so the values are its values bit for bit.
+
+Float backends, zero-order type-1 systems with AND rules of weight 1; the others call the
+runtime engines (the fixed-point engines rescale firings across rules: smfc_fzx_q.c).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .. import catalog
+from ..backends import Backend
+from ..plan import FuzzySystem
+
+
+def kind_function(kind: str, sfx: str) -> str:
+    """The runtime's function of one MF kind (c_runtime/smfc_fuzzy.h), e.g. smfc_mf_trap_f."""
+    return f"{catalog.MF_KINDS[kind].enum.lower()}{sfx}"
+
+
+def firing(terms: list[str], tnorm: str, one: str) -> str:
+    """C of a rule's firing over its grades' names, as the engines compute it: the product
+    from the left (1 g = g exactly), or min folded from 1 (smfc_tnorm_min_f)."""
+    if not terms:
+        return one
+    if tnorm == "prod":
+        return " * ".join(terms)
+    expr = one
+    for t in terms:
+        expr = f"smfc_tnorm_min_f({expr}, {t})"
+    return expr
+
+
+def straight(fs: FuzzySystem, c: str, backend: Backend) -> dict[str, Any] | None:
+    """Template context of the straight-line evaluation of ``fs`` (tables prefixed ``c``), or
+    None when the runtime engine evaluates it."""
+    if backend.fixed or fs.it2 or fs.mamdani or fs.order or fs.extended_rules:
+        return None
+    grades = [{"var": f"g{j}_{k}", "note": f"{inp.name} is {label}",
+               "call": f"{kind_function(mf.kind, backend.sfx)}(&{c}_mfs{j}[{k}], fz_in[{j}])"}
+              for j, inp in enumerate(fs.inputs) for k, (label, mf) in enumerate(zip(inp.labels, inp.mfs))]
+    used = {f"g{j}_{a}" for ante in fs.antecedents for j, a in enumerate(ante) if a >= 0}
+    one = backend.literal(1.0)
+    rules = [firing([f"g{j}_{a}" for j, a in enumerate(ante) if a >= 0], fs.tnorm, one)
+             for ante in fs.antecedents]
+    return {"grades": [g for g in grades if g["var"] in used], "rules": rules}
