@@ -36,65 +36,51 @@ void smfc_normalise_f(const smfc_real *f, unsigned n, smfc_real *h)
     }
 }
 
-static smfc_real pos(smfc_real v) { return v > SMFC_R(0.0) ? v : SMFC_R(0.0); }
-
 void smfc_it2_mf_eval_f(const smfc_it2_mf_f *mf, smfc_real x, smfc_real *lo, smfc_real *hi)
 {
-    const smfc_real *p = mf->mf.p;
     switch (mf->mf.kind) {
-    case SMFC_MF_IT2_GMEAN: { /* lower: the m2-Gaussian left of mid, the m1-Gaussian right of it */
-        const smfc_real d_lo = x <= p[2] ? x - p[1] : x - p[0];
-        *lo = smfc_exp_f(-(d_lo * d_lo) * p[3]);
-        if (x < p[0]) {
-            const smfc_real d = x - p[0];
-            *hi = smfc_exp_f(-(d * d) * p[3]);
-        } else if (x > p[1]) {
-            const smfc_real d = x - p[1];
-            *hi = smfc_exp_f(-(d * d) * p[3]);
-        } else {
-            *hi = SMFC_R(1.0);
-        }
+    case SMFC_MF_IT2_GMEAN:
+        smfc_mf_it2_gmean_f(mf, x, lo, hi);
         return;
-    }
-    case SMFC_MF_IT2_GSIGMA: {
-        const smfc_real d = x - p[0];
-        const smfc_real dd = d * d;
-        *lo = smfc_exp_f(-dd * p[1]);
-        *hi = smfc_exp_f(-dd * p[2]);
+    case SMFC_MF_IT2_GSIGMA:
+        smfc_mf_it2_gsigma_f(mf, x, lo, hi);
         return;
-    }
-    case SMFC_MF_IT2_TWIDTH: {
-        const smfc_real a = smfc_abs_f(x - p[0]);
-        *lo = pos(SMFC_R(1.0) - a * p[1]);
-        *hi = pos(SMFC_R(1.0) - a * p[2]);
+    case SMFC_MF_IT2_TWIDTH:
+        smfc_mf_it2_twidth_f(mf, x, lo, hi);
         return;
-    }
     case SMFC_MF_IT2_TCENTRE:
-        *lo = pos(SMFC_R(1.0) - smfc_abs_f(x <= p[2] ? x - p[1] : x - p[0]) * p[3]);
-        if (x < p[0]) {
-            *hi = pos(SMFC_R(1.0) - smfc_abs_f(x - p[0]) * p[3]);
-        } else if (x > p[1]) {
-            *hi = pos(SMFC_R(1.0) - smfc_abs_f(x - p[1]) * p[3]);
-        } else {
-            *hi = SMFC_R(1.0);
-        }
+        smfc_mf_it2_tcentre_f(mf, x, lo, hi);
         return;
-    case SMFC_MF_IT2_ELLIP: {
-        const smfc_real r = smfc_abs_f(x - p[0]) * p[1];
-        if (!(r < SMFC_R(1.0))) {
-            *lo = SMFC_R(0.0);
-            *hi = SMFC_R(0.0);
-            return;
-        }
-        *lo = smfc_pow_f(SMFC_R(1.0) - smfc_pow_f(r, mf->p_ext[0]), mf->p_ext[1]);
-        *hi = smfc_pow_f(SMFC_R(1.0) - smfc_pow_f(r, p[2]), p[3]);
+    case SMFC_MF_IT2_ELLIP:
+        smfc_mf_it2_ellip_f(mf, x, lo, hi);
         return;
-    }
     default: /* a type-1 MF: [mu, mu] (0 for an unknown kind) */
         *lo = smfc_mf_eval_f(&mf->mf, x);
         *hi = *lo;
         return;
     }
+}
+
+/* the end of an IT2 evaluation on its firings: type reduction when they are finite and one
+ * upper firing is > 0 (fired, any), else the no_fire values and SMFC_FLAG_NO_FIRE */
+SMFC_BODY unsigned it2_finish(const smfc_it2_system_f *fs, const unsigned short *order,
+                              int fired, int any, const smfc_real *f_lo, const smfc_real *f_hi,
+                              smfc_tr_slot_f *work, smfc_real *y, smfc_real *y_l, smfc_real *y_r)
+{
+    if (fired && any &&
+        (order != NULL ? smfc_tr_reduce_ordered_f(fs->reducer, fs->c_lo, fs->c_hi, f_lo, f_hi,
+                                                  fs->n_rules, order, fs->q, fs->no_fire,
+                                                  fs->no_fire, work, y_l, y_r)
+                       : smfc_tr_reduce_f(fs->reducer, fs->c_lo, fs->c_hi, f_lo, f_hi,
+                                          fs->n_rules, fs->q, fs->no_fire, fs->no_fire, work,
+                                          y_l, y_r)) == SMFC_TR_OK) {
+        *y = SMFC_R(0.5) * (*y_l + *y_r);
+        return 0u;
+    }
+    *y_l = fs->no_fire;
+    *y_r = fs->no_fire;
+    *y = fs->no_fire;
+    return SMFC_FLAG_NO_FIRE;
 }
 
 /* smfc_it2_eval_f and smfc_it2o_eval_f (order NULL: the reducer sorts) */
@@ -132,20 +118,7 @@ SMFC_BODY unsigned it2_eval(const smfc_it2_system_f *fs, const unsigned short *o
             }
         }
     }
-    if (fired && any &&
-        (order != NULL ? smfc_tr_reduce_ordered_f(fs->reducer, fs->c_lo, fs->c_hi, w->f_lo,
-                                                  w->f_hi, fs->n_rules, order, fs->q, fs->no_fire,
-                                                  fs->no_fire, w->work, y_l, y_r)
-                       : smfc_tr_reduce_f(fs->reducer, fs->c_lo, fs->c_hi, w->f_lo, w->f_hi,
-                                          fs->n_rules, fs->q, fs->no_fire, fs->no_fire, w->work,
-                                          y_l, y_r)) == SMFC_TR_OK) {
-        *y = SMFC_R(0.5) * (*y_l + *y_r);
-        return 0u;
-    }
-    *y_l = fs->no_fire;
-    *y_r = fs->no_fire;
-    *y = fs->no_fire;
-    return SMFC_FLAG_NO_FIRE;
+    return it2_finish(fs, order, fired, any, w->f_lo, w->f_hi, w->work, y, y_l, y_r);
 }
 
 unsigned smfc_it2_eval_f(const smfc_it2_system_f *fs, const smfc_real *x,
@@ -159,4 +132,18 @@ unsigned smfc_it2o_eval_f(const smfc_it2_system_f *fs, const unsigned short *ord
                           smfc_real *y_r)
 {
     return it2_eval(fs, order, x, w, y, y_l, y_r);
+}
+
+unsigned smfc_it2_reduce_f(const smfc_it2_system_f *fs, const unsigned short *order,
+                           const smfc_real *f_lo, const smfc_real *f_hi, smfc_tr_slot_f *work,
+                           smfc_real *y, smfc_real *y_l, smfc_real *y_r)
+{
+    unsigned r;
+    int fired = 1;
+    int any = 0;
+    for (r = 0u; r < fs->n_rules; ++r) {
+        fired &= smfc_isfinite_f(f_lo[r]) & smfc_isfinite_f(f_hi[r]);
+        any |= f_hi[r] > SMFC_R(0.0);
+    }
+    return it2_finish(fs, order, fired, any, f_lo, f_hi, work, y, y_l, y_r);
 }

@@ -75,6 +75,78 @@ typedef struct {
 /* [lower, upper] grade of x (lower <= upper) */
 void smfc_it2_mf_eval_f(const smfc_it2_mf_f *mf, smfc_real x, smfc_real *lo, smfc_real *hi);
 
+/* ---- each IT2 kind on its own (what smfc_it2_mf_eval_f switches to; a step specialised at
+ * generation calls them directly) ---- */
+
+static inline smfc_real smfc_pos_f(smfc_real v) { return v > SMFC_R(0.0) ? v : SMFC_R(0.0); }
+
+/* (3.15-3.16) lower: the m2-Gaussian left of mid, the m1-Gaussian right of it; upper: 1 on
+ * [m1, m2] */
+static inline void smfc_mf_it2_gmean_f(const smfc_it2_mf_f *mf, smfc_real x, smfc_real *lo,
+                                       smfc_real *hi)
+{
+    const smfc_real *p = mf->mf.p;
+    const smfc_real d_lo = x <= p[2] ? x - p[1] : x - p[0];
+    *lo = smfc_exp_f(-(d_lo * d_lo) * p[3]);
+    if (x < p[0]) {
+        const smfc_real d = x - p[0];
+        *hi = smfc_exp_f(-(d * d) * p[3]);
+    } else if (x > p[1]) {
+        const smfc_real d = x - p[1];
+        *hi = smfc_exp_f(-(d * d) * p[3]);
+    } else {
+        *hi = SMFC_R(1.0);
+    }
+}
+
+static inline void smfc_mf_it2_gsigma_f(const smfc_it2_mf_f *mf, smfc_real x, smfc_real *lo,
+                                        smfc_real *hi)
+{
+    const smfc_real d = x - mf->mf.p[0];
+    const smfc_real dd = d * d;
+    *lo = smfc_exp_f(-dd * mf->mf.p[1]);
+    *hi = smfc_exp_f(-dd * mf->mf.p[2]);
+}
+
+/* (3.17) 1 - |x - c| / d, d uncertain */
+static inline void smfc_mf_it2_twidth_f(const smfc_it2_mf_f *mf, smfc_real x, smfc_real *lo,
+                                        smfc_real *hi)
+{
+    const smfc_real a = smfc_abs_f(x - mf->mf.p[0]);
+    *lo = smfc_pos_f(SMFC_R(1.0) - a * mf->mf.p[1]);
+    *hi = smfc_pos_f(SMFC_R(1.0) - a * mf->mf.p[2]);
+}
+
+/* (3.17) 1 - |x - c| / d, c uncertain */
+static inline void smfc_mf_it2_tcentre_f(const smfc_it2_mf_f *mf, smfc_real x, smfc_real *lo,
+                                         smfc_real *hi)
+{
+    const smfc_real *p = mf->mf.p;
+    *lo = smfc_pos_f(SMFC_R(1.0) - smfc_abs_f(x <= p[2] ? x - p[1] : x - p[0]) * p[3]);
+    if (x < p[0]) {
+        *hi = smfc_pos_f(SMFC_R(1.0) - smfc_abs_f(x - p[0]) * p[3]);
+    } else if (x > p[1]) {
+        *hi = smfc_pos_f(SMFC_R(1.0) - smfc_abs_f(x - p[1]) * p[3]);
+    } else {
+        *hi = SMFC_R(1.0);
+    }
+}
+
+/* (3.18) elliptic */
+static inline void smfc_mf_it2_ellip_f(const smfc_it2_mf_f *mf, smfc_real x, smfc_real *lo,
+                                       smfc_real *hi)
+{
+    const smfc_real *p = mf->mf.p;
+    const smfc_real r = smfc_abs_f(x - p[0]) * p[1];
+    if (!(r < SMFC_R(1.0))) {
+        *lo = SMFC_R(0.0);
+        *hi = SMFC_R(0.0);
+        return;
+    }
+    *lo = smfc_pow_f(SMFC_R(1.0) - smfc_pow_f(r, mf->p_ext[0]), mf->p_ext[1]);
+    *hi = smfc_pow_f(SMFC_R(1.0) - smfc_pow_f(r, p[2]), p[3]);
+}
+
 /*
  * Firing intervals (t-norm of the lower grades, of the upper grades: 6.203), type reduction
  * [y_l, y_r] with fs->reducer (smfc_tr_reduce_f) and y = 0.5 (y_l + y_r). When a firing is
@@ -83,6 +155,12 @@ void smfc_it2_mf_eval_f(const smfc_it2_mf_f *mf, smfc_real x, smfc_real *lo, smf
  */
 unsigned smfc_it2_eval_f(const smfc_it2_system_f *fs, const smfc_real *x,
                          const smfc_it2_work_f *w, smfc_real *y, smfc_real *y_l, smfc_real *y_r);
+
+/* the second half of smfc_it2o_eval_f for a step that computed the firings itself (specialised
+ * at generation): f_lo, f_hi n_rules firings, work SMFC_TR_WORK_F(n_rules) slots */
+unsigned smfc_it2_reduce_f(const smfc_it2_system_f *fs, const unsigned short *order,
+                           const smfc_real *f_lo, const smfc_real *f_hi, smfc_tr_slot_f *work,
+                           smfc_real *y, smfc_real *y_l, smfc_real *y_r);
 
 /* smfc_it2_eval_f with the consequent orders of the sorting reducers decided at generation:
  * order[0..2n) as smfc_tr_reduce_ordered_f takes it (NULL: sorted in the step) */

@@ -5,8 +5,9 @@ their constant table, which the compiler folds. The arithmetic is the runtime en
 operation for operation (c_runtime/smfc_fuzzy.c: f = ((1 g_1) g_2 ..., min from 1, then
 num + f c and den + f in rule order), so the values are its values bit for bit.
 
-Float backends, zero-order type-1 systems with AND rules of weight 1; the others call the
-runtime engines (the fixed-point engines rescale firings across rules: smfc_fzx_q.c).
+Float backends, zero-order type-1 and IT2 TSK systems with AND rules of weight 1 (IT2: then the
+runtime's type reducer, c_runtime/smfc_fzx.c smfc_it2_reduce_f); the others call the runtime
+engines (the fixed-point engines rescale firings across rules: smfc_fzx_q.c).
 """
 
 from __future__ import annotations
@@ -38,14 +39,33 @@ def firing(terms: list[str], tnorm: str, one: str) -> str:
 
 def straight(fs: FuzzySystem, c: str, backend: Backend) -> dict[str, Any] | None:
     """Template context of the straight-line evaluation of ``fs`` (tables prefixed ``c``), or
-    None when the runtime engine evaluates it."""
-    if backend.fixed or fs.it2 or fs.mamdani or fs.order or fs.extended_rules:
+    None when the runtime engine evaluates it. IT2: the grades [lower, upper] ``g<j>_<k>l``,
+    ``g<j>_<k>h`` and the firing intervals, then the type reduction (smfc_it2_reduce_f)."""
+    if backend.fixed or fs.mamdani or fs.order or fs.extended_rules:
         return None
-    grades = [{"var": f"g{j}_{k}", "note": f"{inp.name} is {label}",
-               "call": f"{kind_function(mf.kind, backend.sfx)}(&{c}_mfs{j}[{k}], fz_in[{j}])"}
-              for j, inp in enumerate(fs.inputs) for k, (label, mf) in enumerate(zip(inp.labels, inp.mfs))]
-    used = {f"g{j}_{a}" for ante in fs.antecedents for j, a in enumerate(ante) if a >= 0}
+    used = {(j, a) for ante in fs.antecedents for j, a in enumerate(ante) if a >= 0}
+    grades = []
+    for j, inp in enumerate(fs.inputs):
+        for k, (label, mf) in enumerate(zip(inp.labels, inp.mfs)):
+            if (j, k) not in used:
+                continue
+            kind = catalog.MF_KINDS[mf.kind]
+            table = f"&{c}_mfs{j}[{k}]"
+            g = {"var": f"g{j}_{k}", "note": f"{inp.name} is {label}", "it2": kind.it2}
+            if not fs.it2:
+                g["call"] = f"{kind_function(mf.kind, backend.sfx)}({table}, fz_in[{j}])"
+            elif kind.it2:
+                g["call"] = (f"{kind_function(mf.kind, backend.sfx)}({table}, fz_in[{j}], "
+                             f"&g{j}_{k}l, &g{j}_{k}h)")
+            else:  # a type-1 MF in an IT2 system: the interval [mu, mu]
+                g["call"] = f"{kind_function(mf.kind, backend.sfx)}(&{c}_mfs{j}[{k}].mf, fz_in[{j}])"
+            grades.append(g)
     one = backend.literal(1.0)
-    rules = [firing([f"g{j}_{a}" for j, a in enumerate(ante) if a >= 0], fs.tnorm, one)
-             for ante in fs.antecedents]
-    return {"grades": [g for g in grades if g["var"] in used], "rules": rules}
+
+    def rules(suffix: str) -> list[str]:
+        return [firing([f"g{j}_{a}{suffix}" for j, a in enumerate(ante) if a >= 0], fs.tnorm, one)
+                for ante in fs.antecedents]
+
+    if fs.it2:
+        return {"grades": grades, "rules": list(zip(rules("l"), rules("h")))}
+    return {"grades": grades, "rules": rules("")}
