@@ -55,7 +55,10 @@ def pair(tmp_path_factory):
 def test_the_order_is_generated_only_for_sorting_reducers():
     plan = _plan("spec_text")
     text = render_controller(plan, "float64")["spec_text.c"]
-    assert text.count("smfc_it2o_eval_f(") == len(SORTING)
+    for m in SORTING:  # the float step computes the firings itself, then reduces in the order
+        assert f"smfc_it2_reduce_f(&spec_text_fz_{m}_sys, spec_text_fz_{m}_order, f_lo" in text
+    assert "smfc_it2o_eval_q(&spec_text_fz_km_sys, spec_text_fz_km_order, fz_in" in \
+        render_controller(plan, "q16.16")["spec_text.c"]
     for fs in plan.fuzzy_systems:
         order = base.consequent_order(fs, fs.c_lo, fs.c_hi)
         assert order is not None
