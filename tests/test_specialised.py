@@ -88,3 +88,45 @@ def test_generated_order_equals_the_sort_bit_for_bit(pair, numeric):
     assert np.array_equal(f1, f2)
     assert np.array_equal(y1.view(np.uint64), y2.view(np.uint64))
     assert np.ptp(y1, axis=0).min() > 0.5  # the outputs move over the grid
+
+
+def _straight_plan() -> sf.plan.Plan:
+    """Type-1 and IT2 systems on the straight-line float path: min and prod t-norms, a rule
+    with an "any" term, every type-1 kind, a type-1 MF inside an IT2 system, firings asked."""
+    mfs = {"L": sf.LeftShoulder(-1.0, 0.0), "T": sf.Triangle(-0.5, 0.0, 0.5),
+           "Z": sf.Trapezoid(-0.2, 0.0, 0.2, 0.6), "R": sf.RightShoulder(0.0, 1.0),
+           "G": sf.Gaussian(0.3, 0.4), "B": sf.Bell(0.5, 2.0, -0.2), "S": sf.Sigmoid(6.0, 0.1)}
+    x, y = sf.Variable("x", (-1.0, 1.0), mfs), sf.Variable("y", (-1.0, 1.0), mfs)
+    labels = list(mfs)
+    rules = [sf.Rule((p, q), 0.1 * i - 0.3) for i, (p, q) in
+             enumerate(zip(labels, labels[2:] + labels[:2]))] + [sf.Rule(("G", None), 0.9)]
+    c = sf.Controller("spec_ref", 0.01)
+    a, b = c.input("a", range=(-1.0, 1.0)), c.input("b", range=(-1.0, 1.0))
+    for tn in ("prod", "min"):
+        fs = sf.FuzzySystem(f"t1_{tn}", [x, y], rules, tnorm=tn)
+        c.output(f"t1_{tn}", c.signal(f"t1_{tn}", fs(a, b)))
+        c.output(f"h_{tn}", c.signal(f"h_{tn}", fs.firing(7, a, b)))
+        it2x = EX.it2_variable("s_n", 3)
+        it2 = sf.IT2FuzzySystem(f"it2_{tn}", [it2x, sf.Variable("t", (-1.0, 1.0), {
+            "N": sf.Triangle(-2.0, -1.0, 1.0), "P": sf.Gaussian(0.5, 0.5)})],
+            [sf.Rule(("N", "N"), (-1.0, -0.5)), sf.Rule(("Z", None), (0.0, 0.2)),
+             sf.Rule(("P", "P"), (0.5, 1.0)), sf.Rule(("N", "P"), -0.2)], tnorm=tn,
+            reducer="eiasc" if tn == "min" else "sortfree")
+        c.output(f"it2_{tn}", c.signal(f"it2_{tn}", it2(a, b)))
+    return c.lower()
+
+
+def test_straight_line_steps_equal_the_reference_bit_for_bit(tmp_path):
+    plan = _straight_plan()
+    text = render_controller(plan, "float64")["spec_ref.c"]
+    assert "smfc_t1_eval_f" not in text and "smfc_it2_eval_f" not in text
+    assert "smfc_tnorm_min_f(smfc_tnorm_min_f(1.0, g0_" in text
+    ref = sf.reference.ReferenceController(plan)
+    cc = build_controller(plan, "float64", build_root=tmp_path)
+    grid = np.linspace(-1.3, 1.3, 27)
+    rows = np.array(list(itertools.product(grid, grid)))
+    y, flags = cc.step_batch(rows)
+    for row, yc, fc in zip(rows, y, flags):
+        yr, fr = ref.step(list(row))
+        assert (list(yc), int(fc)) == (list(yr), fr), row
+    assert np.ptp(y, axis=0).min() > 0.05
