@@ -138,12 +138,7 @@ unsigned smfc_it2_reduce_f(const smfc_it2_system_f *fs, const unsigned short *or
                            const smfc_real *f_lo, const smfc_real *f_hi, smfc_tr_slot_f *work,
                            smfc_real *y, smfc_real *y_l, smfc_real *y_r)
 {
-    unsigned r;
-    int fired = 1;
-    int any = 0;
-    for (r = 0u; r < fs->n_rules; ++r) {
-        fired &= smfc_isfinite_f(f_lo[r]) & smfc_isfinite_f(f_hi[r]);
-        any |= f_hi[r] > SMFC_R(0.0);
-    }
-    return it2_finish(fs, order, fired, any, f_lo, f_hi, work, y, y_l, y_r);
+    /* no pass of its own over the firings: the reducer's check refuses non-finite ones
+     * (SMFC_TR_INVALID) and finds none > 0 (SMFC_TR_NO_FIRE), both the no_fire result */
+    return it2_finish(fs, order, 1, 1, f_lo, f_hi, work, y, y_l, y_r);
 }

@@ -124,9 +124,10 @@ def test_straight_line_steps_equal_the_reference_bit_for_bit(tmp_path):
     ref = sf.reference.ReferenceController(plan)
     cc = build_controller(plan, "float64", build_root=tmp_path)
     grid = np.linspace(-1.3, 1.3, 27)
-    rows = np.array(list(itertools.product(grid, grid)))
+    odd = [[np.nan, 0.2], [0.3, np.nan], [np.inf, 0.1], [-np.inf, -np.inf]]  # the no_fire path
+    rows = np.array(list(itertools.product(grid, grid)) + odd)
     y, flags = cc.step_batch(rows)
     for row, yc, fc in zip(rows, y, flags):
         yr, fr = ref.step(list(row))
-        assert (list(yc), int(fc)) == (list(yr), fr), row
+        assert ([float(v).hex() for v in yc], int(fc)) == ([float(v).hex() for v in yr], fr), row
     assert np.ptp(y, axis=0).min() > 0.05
