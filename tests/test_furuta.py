@@ -13,6 +13,7 @@ import pytest
 from conftest import ROOT, load_example
 
 from smfc_fmi.build.fmu import plant_fmu
+from smfc_fmi.errors import SimulationError
 from smfc_fmi.sim.fmu_component import FmuComponent
 
 pytestmark = pytest.mark.c
@@ -103,3 +104,16 @@ def test_tuned_design_beats_the_hand_tuned_one(tmp_path: Path) -> None:
     assert res.baseline["final_abs_error_alpha"] < 1e-2 and res.baseline["max_abs_u"] < 10.0
     rows = [r for r in csv.DictReader(open(tmp_path / "pareto.csv"))]
     assert len(rows) == len(res.front) and float(rows[res.chosen]["phi"]) == chosen["phi"]
+
+
+def test_singular_mass_matrix_is_a_discard(fmu: Path) -> None:
+    """J_r = J_pc = 0 (m_p = 4, L_p = L_r = 1: every product exact) makes the mass matrix
+    singular upright, det = m_p L_r^2 Jp - h^2 = 0: the derivative is NaN, the step is
+    discarded with the reason and changes nothing."""
+    c = _open(fmu, (0.1, 0.0, 0.0, 0.0), J_r=0.0, J_pc=0.0, m_p=4.0, L_p=1.0, L_r=1.0)
+    try:
+        with pytest.raises(SimulationError, match="mass matrix singular"):
+            c.do_step(0.0, 1e-3)
+        assert c.get(STATES) == [0.1, 0.0, 0.0, 0.0]
+    finally:
+        c.close()

@@ -141,8 +141,8 @@ def test_plant_scaffold_builds_validates_and_runs(builds: Path) -> None:
     assert validate_fmu(str(out)) == []
     plant = Plant.dir(folder)
     assert Plant.at(folder) == plant  # what --plant NAME=DIR takes
-    assert plant.name == "motor" and sorted(plant.interface.variables) == ["k", "tau", "u", "x",
-                                                                          "x0"]
+    assert plant.name == "motor" and sorted(plant.interface.variables) == [
+        "dt_max", "k", "tau", "u", "x", "x0"]
     comp = plant_component(plant)
     try:
         comp.set({"u": 1.0})
