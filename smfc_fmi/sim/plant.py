@@ -5,6 +5,7 @@ Exchange FMU, a :class:`MeComponent` integrated by the master."""
 from __future__ import annotations
 
 import shutil
+from collections.abc import Mapping
 from pathlib import Path
 
 from ..build.fmu import plant_fmu
@@ -29,13 +30,16 @@ def copy_plant_fmu(plant: Plant, dest_dir: Path) -> Path:
     return dest
 
 
-def plant_component(plant: Plant, path: Path | None = None, instance: str = "plant") -> Component:
+def plant_component(plant: Plant, path: Path | None = None, instance: str = "plant",
+                    start_values: Mapping[str, float] | None = None) -> Component:
     """An initialised instance of ``plant`` (from ``path``, default :func:`plant_fmu_file`)
-    with its parameters and start values set."""
+    with its parameters and start values set (``start_values`` in place of
+    :attr:`Plant.start_values` when given)."""
     fmu = path if path is not None else plant_fmu_file(plant)
+    start = plant.start_values if start_values is None else dict(start_values)
     if plant.interface.kind == "me":
-        return MeComponent(fmu, instance, start_values=plant.start_values)
-    return FmuComponent(fmu, instance, start_values=plant.start_values)
+        return MeComponent(fmu, instance, start_values=start)
+    return FmuComponent(fmu, instance, start_values=start)
 
 
 __all__ = ["copy_plant_fmu", "plant_component", "plant_fmu_file"]
