@@ -55,8 +55,11 @@ def main() -> None:
 @click.option("--plant", "plants", multiple=True, metavar="NAME=PATH",
               help="use the FMU (or plant folder) PATH in place of the plant NAME, with the same "
                    "parameters and start values (repeatable)")
+@click.option("--master", default="c", show_default=True, type=click.Choice(["c", "python"]),
+              help="co-simulation master: the compiled C loop or the Python loop on fmpy "
+                   "(the same trajectories bit for bit; python for debugging)")
 def run(spec: str, out: str, runs: tuple[str, ...], numerics: tuple[str, ...],
-        no_plots: bool, pil: bool, plants: tuple[str, ...]) -> None:
+        no_plots: bool, pil: bool, plants: tuple[str, ...], master: str) -> None:
     """Run every closed loop SPEC declares: co-simulation of the FMUs and SIL of the C code."""
     s = sf.load_spec(spec)
     if s.experiment is None:
@@ -70,7 +73,8 @@ def run(spec: str, out: str, runs: tuple[str, ...], numerics: tuple[str, ...],
         new = sf.Plant.at(path, old.parameters if old else None, old.start if old else None)
         exp = exp.with_plant(name, new)
     summary = sf.run_experiment(exp, Path(out), numerics or sf.NUMERICS,
-                                list(runs) or None, log=_log, plots=not no_plots, pil=pil)
+                                list(runs) or None, log=_log, plots=not no_plots, pil=pil,
+                                master=master)
     click.echo(json.dumps({"runs": summary["runs"]}, indent=2, sort_keys=True))
 
 

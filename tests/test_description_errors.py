@@ -39,6 +39,8 @@ from smfc_fmi.codegen.plant_scaffold import new_plant
 from smfc_fmi.describe.fis import fis_text, load_fis, parse_fis
 from smfc_fmi.plan import Plan
 from smfc_fmi.sim import fuzzy_plots
+from smfc_fmi.sim.evaluate import check_master
+from smfc_fmi.sim.overrides import split_overrides
 from smfc_fmi.spec_file import load_spec
 from smfc_fmi.target import build as tb
 from smfc_fmi.target import report
@@ -48,6 +50,18 @@ TRI = sf.Triangle(-1.0, 0.0, 1.0)
 
 
 # -- builders -------------------------------------------------------------------------------------
+def _fuzzy_run() -> Any:
+    return load_example().EXPERIMENT.run("fuzzy_gain")
+
+
+def _clash_run() -> Any:
+    """The fuzzy-gain run with a controller that also has a parameter called g (as the plant)."""
+    run = _fuzzy_run()
+    c = load_example().controller("fuzzy_gain")
+    c.parameter("g", 9.8)
+    return dataclasses.replace(run, controller=c)
+
+
 def var(name: str = "x", terms: dict | None = None, rng: tuple = (-1.0, 1.0)) -> sf.Variable:
     return sf.Variable(name, rng, terms or {"A": TRI, "B": sf.RightShoulder(0.0, 1.0)})
 
@@ -730,6 +744,16 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("cli_fis_out", _cli(tmp, "fis import", "FIS", str(tmp / "f.txt"), 0.01, 101), r"^--out$"),
         ("spec_not_python", _spec(tmp, "spec.txt", "x = 1\n"), r"^SPEC$"),
         ("spec_empty", _spec(tmp, "empty_spec.py", "x = 1\n"), r"^SPEC$"),
+        # sim/overrides.py, sim/evaluate.py
+        ("overrides_component", lambda: split_overrides(_fuzzy_run(), {"ctrl.lam": 1.0}),
+         r"^run\[fuzzy_gain\]\.overrides\[ctrl\.lam\]$"),
+        ("overrides_ambiguous", lambda: split_overrides(_clash_run(), {"g": 1.0}),
+         r"^run\[fuzzy_gain\]\.overrides\[g\]$"),
+        ("overrides_unknown", lambda: split_overrides(_fuzzy_run(), {"nope": 1.0}),
+         r"^run\[fuzzy_gain\]\.overrides\[nope\]$"),
+        ("overrides_range", lambda: split_overrides(_fuzzy_run(), {"controller.lam": -1.0}),
+         r"^run\[fuzzy_gain\]\.overrides\[controller\.lam\]$"),
+        ("master", lambda: check_master("rust"), r"^master$"),
     ]
 
 

@@ -19,7 +19,7 @@ import shutil
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -34,6 +34,7 @@ from .plant import plant_fmu_file
 _STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 #: operation kinds, in the order of smfc_cosim.h's SMFC_CM_* numbers
 KINDS = ("get", "set", "source", "record", "step")
+_S = TypeVar("_S", bound="CompiledSystem")
 
 
 @dataclass(frozen=True)
@@ -111,6 +112,7 @@ class _Loaded:
     """One extracted and loaded FMU: value references by name, and the C handle."""
 
     def __init__(self, mod: Any, comp: Component) -> None:
+        import fmpy
         from fmpy import extract, read_model_description
 
         md = read_model_description(str(comp.path), validate=False)
@@ -124,8 +126,6 @@ class _Loaded:
         self.vr = {v.name: v.valueReference for v in md.modelVariables if v.type == real}
         self.other = {v.name: v.type for v in md.modelVariables if v.type != real}
         self.dir = extract(str(comp.path))
-        import fmpy
-
         plat = fmpy.platform if self.version == 2 else fmpy.platform_tuple
         lib = Path(self.dir, "binaries", plat,
                    md.coSimulation.modelIdentifier + fmpy.sharedLibraryExtension)
@@ -173,8 +173,8 @@ class CompiledSystem:
         self._ffi = ffi = mod.ffi
         self._fmus: list[_Loaded] = []
         try:
-            for comp in program.components:
-                self._fmus.append(_Loaded(mod, comp))
+            for c in program.components:
+                self._fmus.append(_Loaded(mod, c))
         except BaseException:
             self.close()
             raise
@@ -277,7 +277,7 @@ class CompiledSystem:
             f.close()
         self._fmus = []
 
-    def __enter__(self) -> CompiledSystem:
+    def __enter__(self: _S) -> _S:
         return self
 
     def __exit__(self, *exc: object) -> None:

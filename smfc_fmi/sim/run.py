@@ -16,6 +16,8 @@ from ..describe.experiment import Experiment, Run
 from ..errors import DescriptionError
 from ..plan import Plan
 from ..target.build import TARGET_NUMERICS
+from .cmaster import run_compiled
+from .evaluate import check_master
 from .fmu_component import FmuComponent
 from .fuzzy_plots import plot_plan
 from .loop import Trajectory, closed_loop
@@ -40,12 +42,20 @@ def _progress(log: Log, label: str) -> Callable[[float], None]:
     return cb
 
 
-def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print) -> Trajectory:
-    """Controller FMU + plant FMU in the closed-loop master (fmpy FMU classes); both FMUs come
-    from the build cache and are copied to ``fmu_dir``."""
+def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print,
+               master: str = "c") -> Trajectory:
+    """Controller FMU + plant FMU in the closed-loop master: ``master`` "c" the compiled one
+    (:mod:`.cmaster`; a Model Exchange plant falls back to the Python master, logged),
+    "python" :func:`.loop.closed_loop` on fmpy's FMU classes (the same trajectory bit for
+    bit). Both FMUs come from the build cache and are copied to ``fmu_dir``."""
     ctrl_path = fmu_dir / f"{plan.name}.fmu"
     shutil.copyfile(controller_fmu(plan), ctrl_path)
     plant_path = copy_plant_fmu(run.plant, fmu_dir)
+    if check_master(master) == "c" and run.plant.interface.kind != "cs":
+        log(f"[{run.name}] Model Exchange plant: the Python master integrates it")
+    elif master == "c":
+        log("  co-simulation: compiled master")
+        return run_compiled(run, controller=ctrl_path, plant=plant_path)
     ctrl = FmuComponent(ctrl_path, "controller")
     plant = plant_component(run.plant, plant_path)
     try:
@@ -86,10 +96,11 @@ def unsupported(plan: Plan, numeric: str) -> str | None:
 
 def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = NUMERICS,
                    only: Sequence[str] | None = None, log: Log = print,
-                   plots: bool = True, pil: bool = False) -> dict:
+                   plots: bool = True, pil: bool = False, master: str = "c") -> dict:
     """Run ``exp`` (or the runs named in ``only``); write everything under ``out`` (the PNG
     plots only with ``plots``). With ``pil`` each run of a target numeric (q16.16, float32) is
     also run processor-in-the-loop (``summary["pil"][run][numeric]``, :func:`.pil.pil_summary`).
+    ``master`` runs the co-simulation (:func:`cosimulate`; ``summary["master"]``).
 
     Each run is co-simulated as FMUs (the metrics of ``summary["runs"]``) and run as SIL in each
     of ``numerics`` the controller supports (``summary["sil"][run][numeric]``, with its own
@@ -101,13 +112,14 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
     fmu_dir = out / "fmus"
     fmu_dir.mkdir(exist_ok=True)
     runs = [exp.run(n) for n in only] if only else list(exp.runs)
-    summary: dict = {"experiment": exp.name, "runs": {}, "sil": {}, **({"pil": {}} if pil else {})}
+    summary: dict = {"experiment": exp.name, "master": check_master(master), "runs": {}, "sil": {},
+                     **({"pil": {}} if pil else {})}
     done: dict[str, tuple[Run, Trajectory]] = {}
     for run in runs:
         plan = run.controller.lower()
         log(f"[{run.name}] controller {plan.name} (plan {plan.digest[:12]})")
         (out / f"{run.name}_plan.json").write_text(plan.json)
-        traj = cosimulate(run, plan, fmu_dir, log)
+        traj = cosimulate(run, plan, fmu_dir, log, master)
         traj.write_csv(out / f"{run.name}.csv")
         metrics = summarize(run, traj)
         summary["sil"][run.name] = {}
