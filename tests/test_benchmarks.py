@@ -1,6 +1,7 @@
 """The benchmarks' own claims: the yardstick's specialised fuzzy steps (benchmarks/
 bench_specialised.py) compute exactly what the generated steps compute, and the batch SIL
-call (benchmarks/bench_sil_call.py) runs."""
+call (benchmarks/bench_sil_call.py) and the co-simulation masters (benchmarks/bench_master.py)
+run."""
 
 from __future__ import annotations
 
@@ -32,3 +33,11 @@ def test_sil_call_benchmark_runs() -> None:
     rep = _bench("bench_sil_call.py", "--steps", "200", "--repeats", "1")
     assert set(rep["ns_per_step"]) == {"direct", "step", "batch", "reference"}
     assert rep["ratio_to_direct"]["direct"] == 1.0
+
+
+def test_master_benchmark_runs() -> None:
+    rep = _bench("bench_master.py", "--stop-time", "0.05", "--runs", "2", "--repeats", "1")
+    assert rep["steps"] == 50 and rep["runs_per_call"] == 2
+    assert set(rep["us_per_macro_step"]) == {"c", "c_single", "python", "fmpy_plant"}
+    assert all(v > 0 for v in rep["us_per_macro_step"].values())
+    assert rep["ratio_to_c"]["c"] == 1.0 and isinstance(rep["meets_target"], bool)
