@@ -15,6 +15,9 @@ The public API, ``import smfc_fmi as sf``:
   ``sf.build_plant_fmu(name)``, ``sf.sil(plan, numeric)`` (the compiled controller with the
   float64 reference in lockstep; ``sf.sil.batch(plan, inputs, numeric=...)`` steps it over an
   array of inputs in one call), ``sf.run_experiment(experiment, out)``,
+  ``sf.run_compiled(run, overrides)`` / ``sf.CompiledMaster(run)`` (the compiled
+  co-simulation master, many runs per call), ``sf.evaluate(run, overrides)`` (metrics per
+  parameter set),
   ``sf.target_report(plan, numeric, out_dir)``, ``sf.load_spec(path)``;
 - MATLAB .fis files: ``sf.read_fis(path)``, ``sf.write_fis(system, path)``, ``sf.load_fis``
   (with the output's name and range), ``sf.fis_controller(system, sample_time)``; plots of a
@@ -50,6 +53,8 @@ if TYPE_CHECKING:
     from .codegen.plant_scaffold import new_plant
     from .codegen.render import write_controller as write_c
     from .sim.fuzzy_plots import plot_plan, plot_system
+    from .sim.cmaster import CompiledMaster, run_compiled
+    from .sim.evaluate import evaluate
     from .sim.pil import pil_run
     from .sim.run import run_experiment
     from .sim.sil import Lockstep, SteppedController, reference_controller, sil, sil_controller
@@ -70,6 +75,9 @@ _LAZY: dict[str, tuple[str, str]] = {
     "write_c": ("codegen.render", "write_controller"),
     "c_type_reducer": ("sim.sil_tr", "c_type_reducer"),
     "run_experiment": ("sim.run", "run_experiment"),
+    "run_compiled": ("sim.cmaster", "run_compiled"),
+    "CompiledMaster": ("sim.cmaster", "CompiledMaster"),
+    "evaluate": ("sim.evaluate", "evaluate"),
     "pil_run": ("sim.pil", "pil_run"),
     "plot_system": ("sim.fuzzy_plots", "plot_system"),
     "plot_plan": ("sim.fuzzy_plots", "plot_plan"),
@@ -103,6 +111,7 @@ def __dir__() -> list[str]:
 __all__ = [
     *_describe.__all__,
     "__version__", "build_fmu", "build_plant_fmu", "BuildError", "c_type_reducer",
+    "CompiledMaster", "evaluate", "run_compiled",
     "DescriptionError", "Experiment", "fis_controller", "FisFile", "FLAG_DOMAIN", "FLAG_NO_FIRE",
     "FLAG_NONFINITE", "FMU_NUMERICS", "IT2MembershipFunction", "load_fis", "load_spec", "Lockstep",
     "MCUS", "MembershipFunction", "new_plant", "NUMERICS", "pil_run", "PLATFORMS", "Plan", "Plant",
