@@ -52,9 +52,9 @@ if TYPE_CHECKING:
     from .build.fmu import FMU_NUMERICS, build_plant_fmu, plant_fmu
     from .codegen.plant_scaffold import new_plant
     from .codegen.render import write_controller as write_c
-    from .sim.fuzzy_plots import plot_plan, plot_system
     from .sim.cmaster import CompiledMaster, run_compiled
     from .sim.evaluate import evaluate
+    from .sim.fuzzy_plots import plot_plan, plot_system
     from .sim.pil import pil_run
     from .sim.run import run_experiment
     from .sim.sil import Lockstep, SteppedController, reference_controller, sil, sil_controller

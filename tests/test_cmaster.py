@@ -9,6 +9,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import subprocess
 import sys
 from dataclasses import replace
@@ -18,9 +19,9 @@ import numpy as np
 import pytest
 from conftest import EXAMPLES, ROOT, load_example
 
-from smfc_fmi.build.cc import find_cc
-from smfc_fmi.build.cosim_build import build_cosim
-from smfc_fmi.build.fmu import controller_fmu, plant_fmu
+from smfc_fmi.build.cc import compile_objects, find_cc
+from smfc_fmi.build.cosim_build import build_cosim, cosim_dir
+from smfc_fmi.build.fmu import controller_fmu, fmi_headers_dir, plant_fmu
 from smfc_fmi.describe.plant import Plant
 from smfc_fmi.errors import SimulationError
 from smfc_fmi.sim.cmaster import CompiledMaster, run_compiled
@@ -68,7 +69,7 @@ def test_overrides_in_one_batch_equal_the_python_master(pendulum) -> None:
 def test_evaluate_gives_the_python_masters_metrics(pendulum) -> None:
     run = pendulum.EXPERIMENT.run("fuzzy_gain")
     sets = [{"lam": 5.0}, {"lam": 20.0}, {"plant.m": 0.0}]
-    c, p = evaluate(run, sets), evaluate(run, sets, master="python")
+    c, p = evaluate(run, sets, chunk=2), evaluate(run, sets, master="python")
     assert c[:2] == p[:2] and set(p[2]) == {"error"}
     assert c[0] == summarize(run, python_trajectory(run, sets[0]))
     assert c[0]["iae"] > c[1]["iae"]  # the steeper surface tracks more tightly
@@ -105,6 +106,19 @@ def test_fmi3_fmus_give_the_same_trajectories(pendulum) -> None:
 
 
 # -- the C API directly ---------------------------------------------------------------------------
+@pytest.mark.parametrize("cc", ["gcc", "clang"])
+def test_master_c_is_strict_clean_and_has_no_globals(cc: str, tmp_path: Path) -> None:
+    """smfc_cosim.c compiles with the strict flags (-Werror) on gcc and clang and defines
+    no writable data: no symbol in .data or .bss."""
+    if shutil.which(cc) is None:
+        pytest.fail(f"{cc} not found")
+    obj, = compile_objects([cosim_dir() / "smfc_cosim.c"], tmp_path,
+                           include=[cosim_dir(), fmi_headers_dir()], cc=cc)
+    syms = subprocess.run(["nm", str(obj)], capture_output=True, text=True, check=True).stdout
+    assert "smfc_cm_run" in syms
+    assert [ln for ln in syms.splitlines() if ln.split()[-2:-1] and ln.split()[-2] in "BbDd"] == []
+
+
 def _load(mod, path: str, version: int = 2, token: bytes = b"{x}"):
     keep = [mod.ffi.new("char[]", s) for s in (b"p", token, b"file:///nowhere")]
     err = mod.ffi.new("char[]", 256)

@@ -55,7 +55,7 @@ struct smfc_cm_fmu {
 
 /* the FMI function names of each call, per version */
 enum { CALL_INSTANTIATE, CALL_SETUP, CALL_ENTER, CALL_EXIT, CALL_GET, CALL_SET, CALL_STEP };
-static const char *const CALL_NAMES[2][7] = {
+static const char CALL_NAMES[2][7][SMFC_CM_CALL] = {
     {"fmi2Instantiate", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
      "fmi2ExitInitializationMode", "fmi2GetReal", "fmi2SetReal", "fmi2DoStep"},
     {"fmi3InstantiateCoSimulation", "(none)", "fmi3EnterInitializationMode",

@@ -73,12 +73,26 @@ def trajectories(run: Run, overrides: Sequence[Mapping[str, float]], master: str
     return out
 
 
-def evaluate(run: Run, overrides: Sequence[Mapping[str, float]], master: str = "c",
-             ) -> list[dict[str, Any]]:
-    """The closed-loop metrics of ``run`` per override set; ``{"error": message}`` for a run
-    that failed (an FMU error, a non-finite signal)."""
+def _metrics(run: Run, trajs: Sequence[Trajectory | SimulationError]) -> list[dict[str, Any]]:
     return [{"error": str(t)} if isinstance(t, SimulationError) else summarize(run, t)
-            for t in trajectories(run, overrides, master)]
+            for t in trajs]
+
+
+def evaluate(run: Run, overrides: Sequence[Mapping[str, float]], master: str = "c",
+             chunk: int = 16) -> list[dict[str, Any]]:
+    """The closed-loop metrics of ``run`` per override set; ``{"error": message}`` for a run
+    that failed (an FMU error, a non-finite signal). The compiled master loads the FMUs once
+    and runs ``chunk`` sets per C call (the trajectories of one chunk are in memory at once)."""
+    check_master(master)
+    for ov in overrides:
+        split_overrides(run, ov)
+    if master == "python":
+        return _metrics(run, trajectories(run, overrides, master))
+    out: list[dict[str, Any]] = []
+    with CompiledMaster(run) as m:
+        for i in range(0, len(overrides), max(1, chunk)):
+            out += _metrics(run, m.run_overrides(overrides[i:i + max(1, chunk)]))
+    return out
 
 
 __all__ = ["MASTERS", "check_master", "evaluate", "python_trajectory", "trajectories"]
