@@ -24,7 +24,7 @@ from smfc_fmi.build.cosim_build import build_cosim, cosim_dir
 from smfc_fmi.build.fmu import controller_fmu, fmi_headers_dir, plant_fmu
 from smfc_fmi.describe.plant import Plant
 from smfc_fmi.errors import SimulationError
-from smfc_fmi.sim.cmaster import CompiledMaster, run_compiled
+from smfc_fmi.sim.cmaster import CompiledMaster, CompiledSystem, Op, gauss_seidel, run_compiled
 from smfc_fmi.sim.evaluate import evaluate, python_trajectory
 from smfc_fmi.sim.loop import Trajectory
 from smfc_fmi.sim.metrics import summarize
@@ -103,6 +103,21 @@ def test_fmi3_fmus_give_the_same_trajectories(pendulum) -> None:
     c = run_compiled(run, controller=ctrl, plant=plant)
     assert same(c, python_trajectory(run, controller=ctrl, plant=plant))
     assert same(c, run_compiled(run))
+
+
+def test_variables_the_master_cannot_exchange_are_named(pendulum) -> None:
+    """An unknown variable in a program, and the Float32 variables of an FMI 3 float32
+    controller: a SimulationError naming the component and the variable, before any run."""
+    run = pendulum.EXPERIMENT.run("fuzzy_gain")
+    plan = run.controller.lower()
+    prog = gauss_seidel(run, controller_fmu(plan), plant_fmu("pendulum"))
+    bad = replace(prog, ops=(Op("get", "plant", ("phi",), ("phi",)), *prog.ops[1:]))
+    known = r"\['dt_max', 'dtheta', 'dtheta0', 'g', 'l', 'm', 'theta', 'theta0', 'u'\]$"
+    with pytest.raises(SimulationError, match=r"^plant: unknown variable 'phi'; known: " + known):
+        CompiledSystem(bad, 1e-3, 10)
+    with pytest.raises(SimulationError, match=r"^controller: variable 'theta' has type Float32; "
+                                              r"the compiled master exchanges float64"):
+        CompiledMaster(run, controller=controller_fmu(plan, "float32", 3))
 
 
 # -- the C API directly ---------------------------------------------------------------------------

@@ -170,14 +170,19 @@ class CompiledSystem:
     def __init__(self, program: Program, h: float, steps: int, sanitize: bool = False) -> None:
         self.program, self.h, self.steps = program, float(h), int(steps)
         self._mod = mod = build_cosim(sanitize=sanitize)
-        self._ffi = ffi = mod.ffi
+        self._ffi = mod.ffi
         self._fmus: list[_Loaded] = []
         try:
             for c in program.components:
                 self._fmus.append(_Loaded(mod, c))
+            self._compile()
         except BaseException:
             self.close()
             raise
+
+    def _compile(self) -> None:
+        """The C system: operations, value references, slots, the sources array."""
+        program, ffi = self.program, self._ffi
         self._index = {c.name: i for i, c in enumerate(program.components)}
         signals = list(dict.fromkeys(
             [*program.record, *program.check, *(s for op in program.ops for s in op.signals)]))
@@ -276,6 +281,12 @@ class CompiledSystem:
         for f in self._fmus:
             f.close()
         self._fmus = []
+
+    def __del__(self) -> None:  # pragma: no cover - best effort
+        try:
+            self.close()
+        except Exception:
+            pass
 
     def __enter__(self: _S) -> _S:
         return self
