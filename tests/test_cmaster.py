@@ -115,6 +115,11 @@ def test_variables_the_master_cannot_exchange_are_named(pendulum) -> None:
     known = r"\['dt_max', 'dtheta', 'dtheta0', 'g', 'l', 'm', 'theta', 'theta0', 'u'\]$"
     with pytest.raises(SimulationError, match=r"^plant: unknown variable 'phi'; known: " + known):
         CompiledSystem(bad, 1e-3, 10)
+    for op, why in ((Op("source", None, ("nope",), ("nope",)), r"unknown sources \['nope'\]"),
+                    (Op("step", "solver"), "unknown kind or component"),
+                    (Op("get", "plant", ("theta",), ()), "pairs 1 variables with 0 signals")):
+        with pytest.raises(SimulationError, match=why):
+            CompiledSystem(replace(prog, ops=(op, *prog.ops)), 1e-3, 10)
     with pytest.raises(SimulationError, match=r"^controller: variable 'theta' has type Float32; "
                                               r"the compiled master exchanges float64"):
         CompiledMaster(run, controller=controller_fmu(plan, "float32", 3))

@@ -164,7 +164,8 @@ class CompiledSystem:
 
     :meth:`run` takes one start-value set per run (``{component: {variable: value}}``, set
     after the components' own start values) and returns one :class:`Trajectory` or
-    :class:`SimulationError` per run.
+    :class:`SimulationError` per run. One call at a time per object (the loaded FMUs hold the
+    instances of the current run); use one object per thread or process.
     """
 
     def __init__(self, program: Program, h: float, steps: int, sanitize: bool = False) -> None:
@@ -190,11 +191,24 @@ class CompiledSystem:
         sources = list(program.sources)
         ops, vrs, slots = [], [], []
         for op in program.ops:
+            if op.kind not in KINDS or (op.component is not None
+                                        and op.component not in self._index):
+                raise SimulationError(f"program {program.name}: operation {op} names an unknown "
+                                      f"kind or component; kinds {KINDS}, components "
+                                      f"{sorted(self._index)}")
+            if len(op.variables) != len(op.signals):
+                raise SimulationError(f"program {program.name}: operation {op} pairs "
+                                      f"{len(op.variables)} variables with {len(op.signals)} "
+                                      "signals")
             comp = self._index[op.component] if op.component is not None else 0
             if op.kind in ("get", "set"):
                 vrs += [self._fmus[comp].ref(v) for v in op.variables]
-            else:
+            elif set(op.variables) <= set(sources):
                 vrs += [sources.index(v) for v in op.variables]
+            else:
+                raise SimulationError(f"program {program.name}: unknown sources "
+                                      f"{sorted(set(op.variables) - set(sources))}; known: "
+                                      f"{sources}")
             slots += [slot[s] for s in op.signals]
             ops.append((KINDS.index(op.kind), comp, len(vrs) - len(op.variables),
                         len(op.variables)))
