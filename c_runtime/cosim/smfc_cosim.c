@@ -207,9 +207,8 @@ static void free_instance(smfc_cm_fmu *f, int terminate)
 void smfc_cm_unload(smfc_cm_fmu *fmu)
 {
     if (fmu == NULL) {
-        return;
+        return; /* instances never outlive smfc_cm_run: there is none to free */
     }
-    free_instance(fmu, 0);
     (void)dlclose(fmu->lib);
     free(fmu);
 }

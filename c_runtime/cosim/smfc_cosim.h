@@ -91,7 +91,7 @@ typedef struct {
 smfc_cm_fmu *smfc_cm_load(const char *so_path, int fmi_version, const char *name,
                           const char *token, const char *resources, char *err, size_t n_err);
 
-/* Free any instance and unload the library (NULL is ignored). */
+/* Unload the library (NULL is ignored). Instances live only inside smfc_cm_run. */
 void smfc_cm_unload(smfc_cm_fmu *fmu);
 
 /* Run `n_runs` runs of `sys`, run r with the start values starts[r]. records holds
