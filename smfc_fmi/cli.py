@@ -64,9 +64,12 @@ def main() -> None:
 @click.option("--set", "sets", multiple=True, metavar="NAME=VALUE",
               help="override a tunable controller parameter, or a plant parameter as "
                    "plant.NAME, at run time (repeatable; no C is rebuilt)")
+@click.option("--engine", default="c", show_default=True, type=click.Choice(["c", "python"]),
+              help="co-simulation engine: the compiled C master or the Python master on fmpy "
+                   "(the same trajectories bit for bit; python for debugging)")
 def run(spec: str, out: str, runs: tuple[str, ...], numerics: tuple[str, ...],
         no_plots: bool, pil: bool, plants: tuple[str, ...], jacobi: bool,
-        sets: tuple[str, ...]) -> None:
+        sets: tuple[str, ...], engine: str) -> None:
     """Run every closed loop SPEC declares: co-simulation of the FMUs and SIL of the C code.
     SPEC may also be an SSP package (.ssp): the project's master runs it (Gauss-Seidel from
     the FMUs' declared dependencies, or --jacobi) and writes its CSV."""
@@ -90,7 +93,7 @@ def run(spec: str, out: str, runs: tuple[str, ...], numerics: tuple[str, ...],
     summary = sf.run_experiment(exp, Path(out), numerics or sf.NUMERICS,
                                 list(runs) or None, log=_log, plots=not no_plots, pil=pil,
                                 master="jacobi" if jacobi else None,
-                                parameters=_assignments("--set", sets))
+                                parameters=_assignments("--set", sets), engine=engine)
     click.echo(json.dumps({"runs": summary["runs"]}, indent=2, sort_keys=True))
 
 
@@ -349,10 +352,11 @@ _SCHEDULER_OPTION = click.option(
          "local processes)")
 _WORKERS_OPTION = click.option("--workers", default=None, type=int,
                                help="local processes (default: the CPU count; 1: this process)")
-_MASTER_OPTION = click.option("--master", default="fmu", type=click.Choice(["fmu", "sil"]),
+_MASTER_OPTION = click.option("--master", default="c", type=click.Choice(["fmu", "c", "sil"]),
                               show_default=True,
-                              help="fmu: the FMUs as smfc run co-simulates them; sil: the cffi "
-                                   "build of the controller (float64)")
+                              help="c: the FMUs on the compiled master (as smfc run); fmu: the "
+                                   "same FMUs on the Python master; sil: the cffi build of the "
+                                   "controller (float64)")
 
 
 @main.command()

@@ -1,10 +1,10 @@
 """Parameter overrides of one run, applied at run time (no C is rebuilt).
 
-A name is a tunable controller parameter (``lam``) or a plant parameter prefixed by
-``plant.`` (``plant.m``). Controller values are set in the built controller (FMU start values
-before initialisation, or ``set_parameter`` of the cffi build); plant values join the plant's
-parameters, which are start values of its FMU. The same values give the same bits as a
-controller whose declared default is that value (``tests/test_tune.py``).
+A name is a tunable controller parameter (``lam``, also written ``controller.lam``) or a plant
+parameter prefixed by ``plant.`` (``plant.m``). Controller values are set in the built
+controller (FMU start values before initialisation, or ``set_parameter`` of the cffi
+build); plant values join the plant's parameters, which are start values of its FMU. The same
+values give the same bits as a controller whose declared default is that value (``tests/test_tune.py``).
 """
 
 from __future__ import annotations
@@ -19,6 +19,8 @@ from ..plan import Plan
 
 #: the prefix of a plant parameter in an override name
 PLANT_PREFIX = "plant."
+#: the optional prefix of a controller parameter
+CONTROLLER_PREFIX = "controller."
 
 
 @dataclass(frozen=True)
@@ -46,6 +48,7 @@ def split(run: Run, plan: Plan, values: Mapping[str, float] | None) -> Overrides
             run.plant._variable(where, pname, ("parameter",))
             plant[pname] = value
             continue
+        name = name[len(CONTROLLER_PREFIX):] if name.startswith(CONTROLLER_PREFIX) else name
         q = params.get(name)
         if q is None:
             raise DescriptionError(where, name, f"is not a parameter of controller {plan.name}; "
@@ -66,4 +69,13 @@ def with_plant_parameters(run: Run, plant: Mapping[str, float]) -> Run:
     return replace(run, plant=replace(run.plant, parameters={**run.plant.parameters, **plant}))
 
 
-__all__ = ["Overrides", "PLANT_PREFIX", "split", "with_plant_parameters"]
+def split_overrides(run: Run, overrides: Mapping[str, float]) -> tuple[dict[str, float], dict[str, float]]:
+    """``(controller values, plant start values)`` of one override set for the compiled master:
+    :func:`split`, the plant's values joined to its start values
+    (:attr:`~smfc_fmi.describe.plant.Plant.start_values`)."""
+    ov = split(run, run.controller.lower(), overrides)
+    return dict(ov.controller), {**run.plant.start_values, **ov.plant}
+
+
+__all__ = ["CONTROLLER_PREFIX", "Overrides", "PLANT_PREFIX", "split", "split_overrides",
+           "with_plant_parameters"]

@@ -18,7 +18,8 @@ from ..describe.system import System
 from ..errors import DescriptionError
 from ..plan import Plan
 from ..target.build import TARGET_NUMERICS
-from .evaluate import cosimulate_fmus
+from .cmaster import run_compiled
+from .evaluate import check_engine, cosimulate_fmus
 from .fuzzy_plots import plot_plan
 from .loop import Trajectory, closed_loop
 from .metrics import summarize
@@ -46,10 +47,14 @@ def _progress(log: Log, label: str) -> Callable[[float], None]:
 
 def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print,
                parameters: Mapping[str, float] | None = None,
-               numeric: str = "float64") -> Trajectory:
+               numeric: str = "float64", engine: str = "c") -> Trajectory:
     """Controller FMU (in ``numeric``: q16.16 runs the fixed-point C) + plant FMU in the
-    closed-loop master (fmpy FMU classes); both FMUs come from the build cache and are copied to
-    ``fmu_dir``; ``parameters`` are tunable controller parameters set before initialisation."""
+    closed-loop master; both FMUs come from the build cache and are copied to ``fmu_dir``;
+    ``parameters`` are tunable controller parameters set before initialisation. ``engine``
+    "c" runs the compiled master (:mod:`.cmaster`; a Model Exchange plant falls back to the
+    Python master, logged), "python" :func:`.loop.closed_loop` on fmpy's FMU classes (the same
+    trajectory bit for bit)."""
+    check_engine(engine)
     if run.master == "jacobi":
         if numeric != "float64":
             raise DescriptionError(f"run[{run.name}].master", run.master,
@@ -59,6 +64,16 @@ def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print,
                            else f"{plan.name}-{numeric}.fmu")
     shutil.copyfile(controller_fmu(plan, numeric), ctrl_path)
     plant_path = copy_plant_fmu(run.plant, fmu_dir)
+    if engine == "c" and run.plant.interface.kind != "cs":
+        log(f"[{run.name}] Model Exchange plant: the Python master integrates it")
+    elif engine == "c":
+        log("  co-simulation: compiled master")
+        if not parameters:
+            return run_compiled(run, controller=ctrl_path, plant=plant_path)
+        traj = run_compiled(run, [dict(parameters)], controller=ctrl_path, plant=plant_path)[0]
+        if isinstance(traj, Exception):
+            raise traj
+        return traj
     return cosimulate_fmus(run, plan, ctrl_path, plant_path, parameters,
                            _progress(log, "co-simulation"))
 
@@ -97,10 +112,12 @@ def unsupported(plan: Plan, numeric: str) -> str | None:
 def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = NUMERICS,
                    only: Sequence[str] | None = None, log: Log = print,
                    plots: bool = True, pil: bool = False, master: str | None = None,
-                   parameters: Mapping[str, float] | None = None) -> dict:
+                   parameters: Mapping[str, float] | None = None, engine: str = "c") -> dict:
     """Run ``exp`` (or the runs named in ``only``); write everything under ``out`` (the PNG
     plots only with ``plots``). With ``pil`` each run of a target numeric (q16.16, float32) is
     also run processor-in-the-loop (``summary["pil"][run][numeric]``, :func:`.pil.pil_summary`).
+    ``engine`` ("c" or "python") runs the co-simulation (:func:`cosimulate`;
+    ``summary["engine"]``).
 
     Each run is co-simulated as FMUs (the metrics of ``summary["runs"]``) and run as SIL in each
     of ``numerics`` the controller supports (``summary["sil"][run][numeric]``, with its own
@@ -119,7 +136,8 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
     if master is not None:
         runs = [r.with_master(master) if isinstance(r, System) else replace(r, master=master)
                 for r in runs]
-    summary: dict = {"experiment": exp.name, "runs": {}, "sil": {}, **({"pil": {}} if pil else {})}
+    summary: dict = {"experiment": exp.name, "engine": check_engine(engine), "runs": {},
+                     "sil": {}, **({"pil": {}} if pil else {})}
     done: dict[str, tuple[Run, Trajectory]] = {}
     for run in runs:
         if isinstance(run, System):
@@ -137,7 +155,7 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
         run = with_plant_parameters(run, ov.plant)
         log(f"[{run.name}] controller {plan.name} (plan {plan.digest[:12]})")
         (out / f"{run.name}_plan.json").write_text(plan.json)
-        traj = cosimulate(run, plan, fmu_dir, log, ov.controller)
+        traj = cosimulate(run, plan, fmu_dir, log, ov.controller, engine=engine)
         traj.write_csv(out / f"{run.name}.csv")
         metrics = summarize(run, traj)
         summary["sil"][run.name] = {}
