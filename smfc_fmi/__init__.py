@@ -16,6 +16,9 @@ The public API, ``import smfc_fmi as sf``:
   ``sf.build_plant_fmu(name)``, ``sf.sil(plan, numeric)`` (the compiled controller with the
   float64 reference in lockstep; ``sf.sil.batch(plan, inputs, numeric=...)`` steps it over an
   array of inputs in one call), ``sf.run_experiment(experiment, out)``,
+  ``sf.run_compiled(run, overrides)`` / ``sf.CompiledMaster(run)`` (the compiled
+  co-simulation master, many runs per call), ``sf.evaluate_batch(run, [overrides, ...])`` (metrics per
+  parameter set),
   ``sf.target_report(plan, numeric, out_dir)``, ``sf.load_spec(path)``;
 - sweeps and tuning (Chapter 9): ``sf.evaluate(run, overrides)`` (the closed-loop metrics
   with parameters overridden at run time), ``sf.make_job(spec, run)``,
@@ -54,7 +57,8 @@ if TYPE_CHECKING:
     from .build.fmu import FMU_NUMERICS, build_plant_fmu, plant_fmu
     from .codegen.plant_scaffold import new_plant
     from .codegen.render import write_controller as write_c
-    from .sim.evaluate import evaluate
+    from .sim.cmaster import CompiledMaster, run_compiled
+    from .sim.evaluate import evaluate, evaluate_batch
     from .sim.fuzzy_plots import plot_plan, plot_system
     from .sim.pil import pil_run
     from .sim.run import run_experiment
@@ -84,6 +88,9 @@ _LAZY: dict[str, tuple[str, str]] = {
     "export_ssp": ("sim.ssp", "export_ssp"),
     "run_ssp": ("sim.ssp", "run_ssp"),
     "run_system": ("sim.system_master", "run_system"),
+    "run_compiled": ("sim.cmaster", "run_compiled"),
+    "CompiledMaster": ("sim.cmaster", "CompiledMaster"),
+    "evaluate_batch": ("sim.evaluate", "evaluate_batch"),
     "pil_run": ("sim.pil", "pil_run"),
     "plot_system": ("sim.fuzzy_plots", "plot_system"),
     "plot_plan": ("sim.fuzzy_plots", "plot_plan"),
@@ -121,6 +128,7 @@ def __dir__() -> list[str]:
 __all__ = [
     *_describe.__all__,
     "__version__", "build_fmu", "build_plant_fmu", "BuildError", "c_type_reducer",
+    "CompiledMaster", "evaluate_batch", "run_compiled",
     "Channel", "DescriptionError", "evaluate", "Experiment", "export_ssp", "Fault", "Noise",
     "run_ssp", "run_system", "Source", "System", "fis_controller", "FisFile", "FLAG_DOMAIN",
     "FLAG_NO_FIRE",

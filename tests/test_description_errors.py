@@ -39,6 +39,7 @@ from smfc_fmi.codegen.plant_scaffold import new_plant
 from smfc_fmi.describe.fis import fis_text, load_fis, parse_fis
 from smfc_fmi.plan import Plan
 from smfc_fmi.sim import fuzzy_plots, overrides
+from smfc_fmi.sim.evaluate import check_engine
 from smfc_fmi.sim.run import cosimulate
 from smfc_fmi.spec_file import load_spec
 from smfc_fmi.target import build as tb
@@ -50,6 +51,18 @@ TRI = sf.Triangle(-1.0, 0.0, 1.0)
 
 
 # -- builders -------------------------------------------------------------------------------------
+def _fuzzy_run() -> Any:
+    return load_example().EXPERIMENT.run("fuzzy_gain")
+
+
+def _clash_run() -> Any:
+    """The fuzzy-gain run with a controller that also has a parameter called g (as the plant)."""
+    run = _fuzzy_run()
+    c = load_example().controller("fuzzy_gain")
+    c.parameter("g", 9.8)
+    return dataclasses.replace(run, controller=c)
+
+
 def var(name: str = "x", terms: dict | None = None, rng: tuple = (-1.0, 1.0)) -> sf.Variable:
     return sf.Variable(name, rng, terms or {"A": TRI, "B": sf.RightShoulder(0.0, 1.0)})
 
@@ -963,6 +976,7 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("tune_generations", lambda: moo.tune(None, [], [], 0, 4, 0, tmp), r"^--generations"),
         ("tune_resume", lambda: moo.check_resume({"seed": 1}, {"seed": 2}, tmp / "c.pkl"),
          r"^--resume$"),
+        ("engine", lambda: check_engine("rust"), r"^engine$"),
     ]
 
 
