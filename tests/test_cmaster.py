@@ -22,6 +22,7 @@ from conftest import EXAMPLES, ROOT, load_example
 from smfc_fmi.build.cc import compile_objects, find_cc
 from smfc_fmi.build.cosim_build import build_cosim, cosim_dir
 from smfc_fmi.build.fmu import controller_fmu, fmi_headers_dir, plant_fmu
+from smfc_fmi.describe.experiment import Run
 from smfc_fmi.describe.plant import Plant
 from smfc_fmi.errors import SimulationError
 from smfc_fmi.sim.cmaster import CompiledMaster, CompiledSystem, Op, gauss_seidel, run_compiled
@@ -29,7 +30,8 @@ from smfc_fmi.sim.evaluate import evaluate_batch, python_trajectory
 from smfc_fmi.sim.loop import Trajectory
 from smfc_fmi.sim.metrics import summarize
 
-RUNS = {f"{p.stem}/{r.name}": r for p in EXAMPLES for r in load_example(p).EXPERIMENT.runs}
+RUNS = {f"{p.stem}/{r.name}": r for p in EXAMPLES for r in load_example(p).EXPERIMENT.runs
+        if isinstance(r, Run)}  # a System runs on the system master (tests/test_systems.py)
 MAMDANI = ROOT / "examples" / "mamdani_pendulum.py"
 
 
