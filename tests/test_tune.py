@@ -64,6 +64,7 @@ def test_override_is_the_declared_default_and_smfc_run_set(job, tmp_path: Path) 
     got = sf.evaluate(run, OVER)
     assert got != sf.evaluate(run, {})  # the override changes the run
     assert got == sf.evaluate(run, OVER, master="sil")
+    assert got == sf.evaluate(run, OVER, master="c")  # the compiled master (smfc sweep's default)
     # the same values declared (the controller rebuilt, the plant described with m = 1.05)
     tuned = moo.tuned_plan(plan, {"lam": 12.5, "K0": 1.1})
     assert [q.value for q in tuned.parameters if q.name in ("lam", "K0")] == [12.5, 1.1]
