@@ -310,6 +310,12 @@ static int start_component(run_state *rs, unsigned comp, const smfc_cm_start *st
         && checked(rs, comp, CALL_EXIT, (int)f->exit3(f->instance));
 }
 
+/* t_k: the given clock, else k h */
+static double time_at(const smfc_cm_system *sys, unsigned long k)
+{
+    return sys->times != NULL ? sys->times[k] : (double)k * sys->h;
+}
+
 /* One operation at macro step k; 0 when the run ends here (failure, or the last record). */
 static int execute(run_state *rs, const smfc_cm_op *op, double t, double *sig, double *buf,
                    double *rows)
@@ -355,8 +361,26 @@ static int execute(run_state *rs, const smfc_cm_op *op, double t, double *sig, d
         }
         return rs->k < sys->steps;
     }
+    case SMFC_CM_COPY:
+        for (i = 0; i < op->n; ++i) {
+            sig[slot[i]] = sig[vr[i]];
+        }
+        return 1;
+    case SMFC_CM_CHANNEL: {
+        const double *src = sys->sources + (size_t)rs->k * sys->n_sources;
+        double mode = src[vr[1]];
+        if (mode == 0.0) {
+            sig[slot[1]] = 1.0 * sig[slot[0]] + src[vr[0]]; /* out = in + add(t) */
+            sig[slot[2]] = sig[slot[1]];
+        } else if (mode == 1.0) {
+            sig[slot[1]] = src[vr[2]]; /* stuck at the fault's value */
+        } else {
+            sig[slot[1]] = sig[slot[2]]; /* held at the last output before the fault */
+        }
+        return 1;
+    }
     default: { /* SMFC_CM_STEP: to the next grid point, as fmpy and fmusim send it */
-        double h = (double)(rs->k + 1) * sys->h - t;
+        double h = time_at(sys, rs->k + 1) - t;
         int status;
         if (!(h > 0.0)) {
             h = sys->h;
@@ -375,8 +399,9 @@ static int entries_ok(const smfc_cm_system *sys, const smfc_cm_op *op)
         return 0;
     }
     for (i = op->first; i < op->first + op->n; ++i) {
-        if (sys->slot[i] >= sys->n_slots
-            || (op->kind == SMFC_CM_SOURCE && sys->vr[i] >= sys->n_sources)) {
+        int column = op->kind == SMFC_CM_SOURCE || op->kind == SMFC_CM_CHANNEL;
+        if (sys->slot[i] >= sys->n_slots || (column && sys->vr[i] >= sys->n_sources)
+            || (op->kind == SMFC_CM_COPY && sys->vr[i] >= sys->n_slots)) {
             return 0;
         }
     }
@@ -389,7 +414,7 @@ static int system_ok(const smfc_cm_system *sys, unsigned *max_n, char *why, size
     unsigned i;
     unsigned records = 0;
     *max_n = 1;
-    if (!(sys->h > 0.0) || !isfinite(sys->h) || sys->n_slots == 0) {
+    if (!(sys->h > 0.0) || !isfinite(sys->h) || sys->n_slots == 0 || sys->n_init > sys->n_ops) {
         (void)snprintf(why, n_why, "invalid system: step size or signal count");
         return 0;
     }
@@ -397,7 +422,10 @@ static int system_ok(const smfc_cm_system *sys, unsigned *max_n, char *why, size
         const smfc_cm_op *op = &sys->ops[i];
         int on_comp = op->kind == SMFC_CM_GET || op->kind == SMFC_CM_SET
             || op->kind == SMFC_CM_STEP;
-        if (op->kind < SMFC_CM_GET || op->kind > SMFC_CM_STEP
+        int in_init = i < sys->n_init;
+        if (op->kind < SMFC_CM_GET || op->kind > SMFC_CM_CHANNEL
+            || (op->kind == SMFC_CM_CHANNEL && op->n != 3)
+            || (in_init && (op->kind == SMFC_CM_RECORD || op->kind == SMFC_CM_STEP))
             || (on_comp && (op->comp >= sys->n_components || sys->fmus[op->comp] == NULL))
             || !entries_ok(sys, op)) {
             (void)snprintf(why, n_why, "invalid system: operation %u", i);
@@ -446,10 +474,13 @@ static void run_one(const smfc_cm_system *sys, const smfc_cm_start *start, doubl
         going = start_component(&rs, c, start);
         started = c + 1;
     }
+    for (c = 0; c < sys->n_init && going; ++c) {
+        going = execute(&rs, &sys->ops[c], time_at(sys, 0), sig, buf, rows);
+    }
     while (going) {
-        double t = (double)rs.k * sys->h;
+        double t = time_at(sys, rs.k);
         unsigned i;
-        for (i = 0; i < sys->n_ops && going; ++i) {
+        for (i = sys->n_init; i < sys->n_ops && going; ++i) {
             going = execute(&rs, &sys->ops[i], t, sig, buf, rows);
         }
         rs.k += 1;

@@ -8,7 +8,15 @@
  *   SMFC_CM_SOURCE  copy n columns of the source row k into signal slots
  *   SMFC_CM_RECORD  copy the recorded slots into row k; the checked slots must be finite;
  *                   at k = steps the run ends here
- *   SMFC_CM_STEP    doStep(t_k, (k+1) h - t_k) on a component
+ *   SMFC_CM_STEP    doStep(t_k, t_(k+1) - t_k) on a component
+ *   SMFC_CM_COPY    copy n signal slots (vr[] names the slot read) into signal slots
+ *   SMFC_CM_CHANNEL a channel out = 1.0 * in + add(t_k) until its fault (three entries: the
+ *                   source columns add, mode, value with the slots in, out, last): mode 0
+ *                   computes out and keeps it in last, mode 1 outputs value, mode 2 last
+ *
+ * The first n_init operations run once before step 0 (at k = 0: a Jacobi master's
+ * initial exchange rounds); the others run at every step. t_k = times[k] when times is
+ * given (a master's own clock), else k h.
  *
  * The Python master's Gauss-Seidel order (smfc_fmi/sim/loop.py) is the program
  * GET plant, SOURCE, SET controller, GET controller, RECORD, SET plant, STEP controller,
@@ -27,6 +35,8 @@
 #define SMFC_CM_SOURCE 2
 #define SMFC_CM_RECORD 3
 #define SMFC_CM_STEP 4
+#define SMFC_CM_COPY 5
+#define SMFC_CM_CHANNEL 6
 
 /* run outcomes (smfc_cm_result.status) */
 #define SMFC_CM_OK 0
@@ -65,6 +75,8 @@ typedef struct {
     const double *sources;      /* (steps + 1) x n_sources, row k at t_k */
     unsigned long steps;        /* macro steps; rows recorded = steps + 1 */
     double h;                   /* macro step size */
+    unsigned n_init;            /* ops[0 .. n_init) run once before step 0 */
+    const double *times;        /* steps + 1 times t_k, or NULL for t_k = k h */
 } smfc_cm_system;
 
 typedef struct {

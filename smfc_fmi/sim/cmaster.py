@@ -33,7 +33,7 @@ from .plant import plant_fmu_file
 
 _STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 #: operation kinds, in the order of smfc_cosim.h's SMFC_CM_* numbers
-KINDS = ("get", "set", "source", "record", "step")
+KINDS = ("get", "set", "source", "record", "step", "copy", "channel")
 _S = TypeVar("_S", bound="CompiledSystem")
 
 
@@ -52,7 +52,8 @@ class Op:
     """One operation of a macro step: ``get``/``set`` the FMU ``component``'s ``variables``
     from/to ``signals`` (pairwise), ``source`` the reference ``variables`` into ``signals``,
     ``record`` the recorded signals (the run ends there at the last step), ``step`` the
-    component."""
+    component, ``copy`` the signals ``variables`` into ``signals``, ``channel`` a channel
+    (``variables``: its add, mode and value sources; ``signals``: its in, out and last)."""
 
     kind: str
     component: str | None = None
@@ -63,7 +64,9 @@ class Op:
 @dataclass(frozen=True)
 class Program:
     """Components, the operations of one macro step, the recorded signals (trajectory
-    columns after ``time``), the signals that must stay finite, and the references."""
+    columns after ``time``), the signals that must stay finite, and the references
+    (functions of t_k = k h). ``init``: operations run once before step 0; ``nanosecond``:
+    the FMUs' clock is t_k = k h_ns / 1e9 (libcosim's, the Jacobi system master's)."""
 
     name: str
     components: tuple[Component, ...]
@@ -71,6 +74,8 @@ class Program:
     record: tuple[str, ...]
     check: tuple[str, ...]
     sources: Mapping[str, Callable[[float], float]]
+    init: tuple[Op, ...] = ()
+    nanosecond: bool = False
 
 
 def gauss_seidel(run: Run, controller: Path, plant: Path,
@@ -186,11 +191,12 @@ class CompiledSystem:
         program, ffi = self.program, self._ffi
         self._index = {c.name: i for i, c in enumerate(program.components)}
         signals = list(dict.fromkeys(
-            [*program.record, *program.check, *(s for op in program.ops for s in op.signals)]))
+            [*program.record, *program.check,
+             *(s for op in (*program.init, *program.ops) for s in op.signals)]))
         slot = {s: i for i, s in enumerate(signals)}
         sources = list(program.sources)
         ops, vrs, slots = [], [], []
-        for op in program.ops:
+        for op in (*program.init, *program.ops):
             if op.kind not in KINDS or (op.component is not None
                                         and op.component not in self._index):
                 raise SimulationError(f"program {program.name}: operation {op} names an unknown "
@@ -203,6 +209,8 @@ class CompiledSystem:
             comp = self._index[op.component] if op.component is not None else 0
             if op.kind in ("get", "set"):
                 vrs += [self._fmus[comp].ref(v) for v in op.variables]
+            elif op.kind == "copy":
+                vrs += [slot[v] for v in op.variables]
             elif set(op.variables) <= set(sources):
                 vrs += [sources.index(v) for v in op.variables]
             else:
@@ -213,6 +221,9 @@ class CompiledSystem:
             ops.append((KINDS.index(op.kind), comp, len(vrs) - len(op.variables),
                         len(op.variables)))
         t = [k * self.h for k in range(self.steps + 1)]
+        h_ns = round(self.h * 1e9)
+        clock = [(k * h_ns) / 1e9 for k in range(self.steps + 1)] if program.nanosecond else t
+        self.time = np.array(clock, dtype=np.float64)
         fns = list(program.sources.values())
         self._sources = np.array([[float(fn(tk)) for fn in fns] for tk in t],
                                  dtype=np.float64).reshape(len(t), len(fns))
@@ -232,8 +243,8 @@ class CompiledSystem:
             "n_slots": len(signals), "n_record": len(program.record), "record": a["record"],
             "n_check": len(program.check), "check": a["check"], "n_sources": len(fns),
             "sources": ffi.from_buffer("double[]", self._sources), "steps": self.steps,
-            "h": self.h})
-        self.time = np.array(t, dtype=np.float64)
+            "h": self.h, "n_init": len(program.init),
+            "times": ffi.from_buffer("double[]", self.time)})
 
     def _starts(self, starts: Sequence[Mapping[str, Mapping[str, float]]]) -> tuple[Any, list]:
         """The C start-value sets: each component's own, then the run's."""
@@ -271,7 +282,7 @@ class CompiledSystem:
 
     def _outcome(self, res: Any, rows: np.ndarray) -> Trajectory | SimulationError:
         name, lib, string = self.program.name, self._mod.lib, self._ffi.string
-        t = float(res.step) * self.h
+        t = float(self.time[min(res.step, self.steps)])
         if res.status == lib.SMFC_CM_OK:
             cols = {"time": self.time}
             cols.update({s: rows[:, i].copy() for i, s in enumerate(self.program.record)})
@@ -284,7 +295,7 @@ class CompiledSystem:
         comp = self.program.components[res.comp].name
         call = string(res.call).decode()
         if call.endswith("DoStep"):
-            call += f"({t!r}, {float(res.step + 1) * self.h - t!r})"
+            call += f"({t!r}, {float(self.time[res.step + 1]) - t!r})"
         status = (_STATUS[res.fmi_status] if 0 <= res.fmi_status < len(_STATUS)
                   else "NULL" if res.fmi_status == -1 else str(res.fmi_status))
         return SimulationError(f"run[{name}]: {comp}: {call} returned {status} at t = {t!r}"
