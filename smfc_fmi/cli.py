@@ -65,8 +65,8 @@ def main() -> None:
               help="override a tunable controller parameter, or a plant parameter as "
                    "plant.NAME, at run time (repeatable; no C is rebuilt)")
 @click.option("--engine", default="c", show_default=True, type=click.Choice(["c", "python"]),
-              help="co-simulation engine: the compiled C master or the Python master on fmpy "
-                   "(the same trajectories bit for bit; python for debugging)")
+              help="co-simulation engine of runs and systems: the compiled C master or the "
+                   "Python master on fmpy (the same trajectories bit for bit; python for debugging)")
 def run(spec: str, out: str, runs: tuple[str, ...], numerics: tuple[str, ...],
         no_plots: bool, pil: bool, plants: tuple[str, ...], jacobi: bool,
         sets: tuple[str, ...], engine: str) -> None:

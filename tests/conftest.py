@@ -163,7 +163,8 @@ C_MODULES = frozenset({"test_cffi_build", "test_closed_loop", "test_fixed_point"
                        "test_fixed_point_it2", "test_fmu", "test_fmu_fixed", "test_fmu_fuzz",
                        "test_heli2dof", "test_it2_closed_loop", "test_wheel", "test_golden",
                        "test_runtime_api", "test_plants",
-                       "test_platforms", "test_specialised", "test_cmaster"})
+                       "test_platforms", "test_specialised", "test_cmaster",
+                       "test_cmaster_systems"})
 #: fixtures that build C: a test using one compiles C, whatever its module
 C_FIXTURES = frozenset({"example_run", "rt", "pw", "bank", "c_reducers", "reports",
                         "it2_report", "qrt"})

@@ -184,14 +184,18 @@ def _run(mod, sys_) -> tuple[int, object, np.ndarray]:
 def test_malformed_systems_are_refused_and_a_bad_guid_named() -> None:
     mod = build_cosim()
     lib = mod.lib
-    for ops, n_slots, record in (
-            ([(lib.SMFC_CM_STEP, 0, 0, 0)], 1, (0,)),                 # no record operation
-            ([(lib.SMFC_CM_GET, 1, 0, 1), (lib.SMFC_CM_RECORD, 0, 0, 0)], 1, (0,)),  # component
-            ([(lib.SMFC_CM_SOURCE, 0, 0, 1), (lib.SMFC_CM_RECORD, 0, 0, 0)], 1, (0,)),  # column
-            ([(lib.SMFC_CM_RECORD, 0, 1, 2)], 1, (0,)),               # entries past the end
-            ([(9, 0, 0, 0), (lib.SMFC_CM_RECORD, 0, 0, 0)], 1, (0,)),  # unknown kind
-            ([(lib.SMFC_CM_RECORD, 0, 0, 0)], 1, (3,))):              # recorded slot
+    for ops, n_slots, record, n_init in (
+            ([(lib.SMFC_CM_STEP, 0, 0, 0)], 1, (0,), 0),                 # no record operation
+            ([(lib.SMFC_CM_GET, 1, 0, 1), (lib.SMFC_CM_RECORD, 0, 0, 0)], 1, (0,), 0),  # component
+            ([(lib.SMFC_CM_SOURCE, 0, 0, 1), (lib.SMFC_CM_RECORD, 0, 0, 0)], 1, (0,), 0),  # column
+            ([(lib.SMFC_CM_RECORD, 0, 1, 2)], 1, (0,), 0),               # entries past the end
+            ([(9, 0, 0, 0), (lib.SMFC_CM_RECORD, 0, 0, 0)], 1, (0,), 0),  # unknown kind
+            ([(lib.SMFC_CM_RECORD, 0, 0, 0)], 1, (3,), 0),               # recorded slot
+            ([(lib.SMFC_CM_CHANNEL, 0, 0, 2), (lib.SMFC_CM_RECORD, 0, 0, 0)], 1, (0,), 0),  # n != 3
+            ([(lib.SMFC_CM_RECORD, 0, 0, 0)], 1, (0,), 1),             # record in the init
+            ([(lib.SMFC_CM_RECORD, 0, 0, 0)], 1, (0,), 2)):            # init past the ops
         sys_, _keep = _system(mod, [], ops, n_slots, record)
+        sys_.n_init = n_init
         n, res, rows = _run(mod, sys_)
         assert n == 0 and res.status == lib.SMFC_CM_INVALID, ops
         assert mod.ffi.string(res.message).startswith(b"invalid system"), ops

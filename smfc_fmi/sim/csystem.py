@@ -40,6 +40,10 @@ def compilable(system: System) -> str | None:
     for name, c in system.parts.items():
         if isinstance(c, Plant) and c.interface.kind != "cs":
             return f"component {name} is a Model Exchange plant"
+        if isinstance(c, Plant):
+            f32 = sorted(v.name for v in c.interface.variables.values() if v.type == "Float32")
+            if f32:
+                return f"plant {name} has Float32 variables {f32}"
     return None
 
 

@@ -59,7 +59,7 @@ def cosimulate(run: Run, plan: Plan, fmu_dir: Path, log: Log = print,
         if numeric != "float64":
             raise DescriptionError(f"run[{run.name}].master", run.master,
                                    f"a jacobi run co-simulates the float64 FMU, not {numeric}")
-        return run_by_system(run, fmu_dir, parameters)
+        return run_by_system(run, fmu_dir, parameters, engine)
     ctrl_path = fmu_dir / (f"{plan.name}.fmu" if numeric == "float64"
                            else f"{plan.name}-{numeric}.fmu")
     shutil.copyfile(controller_fmu(plan, numeric), ctrl_path)
@@ -145,7 +145,7 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
                 raise DescriptionError("parameters", sorted(parameters), f"system {run.name} "
                                        "takes its overrides as System.parameters "
                                        "('component.parameter')")
-            summary["runs"][run.name], summary["sil"][run.name] = system_entry(run, out, fmu_dir, log)
+            summary["runs"][run.name], summary["sil"][run.name] = system_entry(run, out, fmu_dir, log, engine)
             continue
         plan = run.controller.lower()
         ov = split(run, plan, parameters)

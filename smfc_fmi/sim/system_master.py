@@ -34,6 +34,8 @@ from ..describe.system import Channel, Source, System, ports
 from ..errors import SimulationError
 from ..reference import ReferenceController
 from .component import Component
+from .csystem import compilable, run_system_compiled
+from .evaluate import check_engine
 from .fmu_component import FmuComponent
 from .loop import Trajectory
 from .plant import copy_plant_fmu, plant_component
@@ -228,8 +230,17 @@ def _flags(c: Component) -> int:
 
 
 def run_system(system: System, controllers: str = "fmu", fmu_dir: Path | None = None,
-               progress: Callable[[float], None] | None = None) -> Trajectory:
-    """Open the components of ``system``, simulate it and close them."""
+               progress: Callable[[float], None] | None = None, engine: str = "c") -> Trajectory:
+    """Open the components of ``system``, simulate it and close them. With FMU controllers,
+    co-simulation plants and ``engine="c"`` the compiled master runs it
+    (:mod:`.csystem`, the same trajectory bit for bit); ``engine="python"`` (or a system
+    the compiled master cannot run) runs :func:`simulate_system`."""
+    check_engine(engine)
+    if engine == "c" and controllers == "fmu" and compilable(system) is None:
+        traj = run_system_compiled(system, fmu_dir)
+        if progress is not None:
+            progress(1.0)
+        return traj
     comps = open_components(system, controllers, fmu_dir)
     try:
         return simulate_system(system, comps, progress)

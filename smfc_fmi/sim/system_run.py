@@ -27,12 +27,14 @@ def max_common_difference(a: Trajectory, b: Trajectory) -> float:
     return float(max(np.max(np.abs(a[k][:n] - b[k][:n])) for k in common))
 
 
-def system_entry(system: System, out: Path, fmu_dir: Path, log: Log = print) -> tuple[dict, dict]:
-    """Run ``system`` as FMUs (CSV ``<name>.csv``) and, with a Gauss–Seidel master, as SIL
+def system_entry(system: System, out: Path, fmu_dir: Path, log: Log = print,
+                 engine: str = "c") -> tuple[dict, dict]:
+    """Run ``system`` as FMUs (CSV ``<name>.csv``; ``engine`` "c": the compiled master when
+    it can run the system, else the Python one) and, with a Gauss–Seidel master, as SIL
     float64 (``<name>_sil_float64.csv``); (metrics, sil report)."""
     log(f"[{system.name}] system of {len(system.components)} components, {system.master} "
         f"exchange in the order {' -> '.join(system.order)}")
-    traj = run_system(system, "fmu", fmu_dir)
+    traj = run_system(system, "fmu", fmu_dir, engine=engine)
     traj.write_csv(out / f"{system.name}.csv")
     metrics: dict = dict(summarize_system(system, traj))
     if traj.stopped:
@@ -50,7 +52,7 @@ def system_entry(system: System, out: Path, fmu_dir: Path, log: Log = print) -> 
 
 
 def run_by_system(run: Run, fmu_dir: Path | None = None,
-                  parameters: Mapping[str, float] | None = None) -> Trajectory:
+                  parameters: Mapping[str, float] | None = None, engine: str = "c") -> Trajectory:
     """``run`` co-simulated by the system master (its own ``master``), with the columns of
     :func:`.loop.closed_loop` (time, plant outputs, references, controller outputs);
     ``parameters`` are tunable controller parameters set before initialisation."""
@@ -58,7 +60,7 @@ def run_by_system(run: Run, fmu_dir: Path | None = None,
     if parameters:
         system = replace(system, parameters={**system.parameters,
                                              **{f"controller.{k}": v for k, v in parameters.items()}})
-    traj = run_system(system, "fmu", fmu_dir)
+    traj = run_system(system, "fmu", fmu_dir, engine=engine)
     y_names = list(dict.fromkeys([*run.measure.values(), *run.track]))
     cols = {"time": traj.time, **{y: traj[f"plant.{y}"] for y in y_names},
             **{r: traj[f"references.{r}"] for r in run.references},
