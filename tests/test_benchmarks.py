@@ -41,3 +41,9 @@ def test_master_benchmark_runs() -> None:
     assert set(rep["us_per_macro_step"]) == {"c", "c_single", "python", "fmpy_plant"}
     assert all(v > 0 for v in rep["us_per_macro_step"].values())
     assert rep["ratio_to_c"]["c"] == 1.0 and isinstance(rep["meets_target"], bool)
+    sys_rep = rep["system"]
+    assert sys_rep["name"] == "two_pendulums"
+    for master in ("gauss-seidel", "jacobi"):
+        assert sys_rep[master]["steps"] == 50
+        assert set(sys_rep[master]["us_per_macro_step"]) == {"c", "c_single", "python"}
+        assert all(v > 0 for v in sys_rep[master]["us_per_macro_step"].values())
