@@ -58,6 +58,7 @@ if TYPE_CHECKING:
     from .codegen.plant_scaffold import new_plant
     from .codegen.render import write_controller as write_c
     from .sim.cmaster import CompiledMaster, run_compiled
+    from .sim.csystem import CompiledSystemMaster
     from .sim.evaluate import evaluate, evaluate_batch
     from .sim.fuzzy_plots import plot_plan, plot_system
     from .sim.pil import pil_run
@@ -90,6 +91,7 @@ _LAZY: dict[str, tuple[str, str]] = {
     "run_system": ("sim.system_master", "run_system"),
     "run_compiled": ("sim.cmaster", "run_compiled"),
     "CompiledMaster": ("sim.cmaster", "CompiledMaster"),
+    "CompiledSystemMaster": ("sim.csystem", "CompiledSystemMaster"),
     "evaluate_batch": ("sim.evaluate", "evaluate_batch"),
     "pil_run": ("sim.pil", "pil_run"),
     "plot_system": ("sim.fuzzy_plots", "plot_system"),
@@ -128,7 +130,7 @@ def __dir__() -> list[str]:
 __all__ = [
     *_describe.__all__,
     "__version__", "build_fmu", "build_plant_fmu", "BuildError", "c_type_reducer",
-    "CompiledMaster", "evaluate_batch", "run_compiled",
+    "CompiledMaster", "CompiledSystemMaster", "evaluate_batch", "run_compiled",
     "Channel", "DescriptionError", "evaluate", "Experiment", "export_ssp", "Fault", "Noise",
     "run_ssp", "run_system", "Source", "System", "fis_controller", "FisFile", "FLAG_DOMAIN",
     "FLAG_NO_FIRE",
