@@ -19,10 +19,12 @@ import numpy as np
 from .. import catalog, plan
 from ..errors import DescriptionError
 from ..reference.fuzzy import system as reference_system
+from . import fuzzy_adaptive as adaptive
 from .checks import finite, identifier, interval
-from .expr import ExprLike, FuzzyCall, _wrap
+from .expr import Expr, ExprLike, FuzzyCall, _wrap
 from .mf import IT2MembershipFunction, MembershipFunction
 from .rule_text import ParsedRule, parse_rule
+from .vector import Vec
 
 ArrayLike = Any  # a float or anything numpy.asarray takes
 
@@ -97,7 +99,7 @@ class Rule:
     by ``weight`` in [0, 1] (MATLAB's rule weight and connection)."""
 
     when: tuple[str | Not | None, ...]
-    then: str | float | Linear | tuple[float, float]
+    then: str | float | Linear | tuple[float, float] | None
     weight: float = 1.0
     op: str = "and"
 
@@ -120,7 +122,7 @@ def rule_of(p: ParsedRule) -> Rule:
     return Rule(when, p.then, weight=p.weight, op=p.connective)
 
 
-def grid_rules(table: Sequence[Sequence[str | float]]) -> list[Rule | _GridRule]:
+def grid_rules(table: Sequence[Sequence[str | float | None]]) -> list[Rule | _GridRule]:
     """Rules of a two-input table: ``table[i][j]`` is the output for term i of input 1 and term j
     of input 2, in the order the terms were declared (book Tables 4.1, 4.3, 4.4)."""
     if not table or not all(isinstance(r, Sequence) and not isinstance(r, str) for r in table):
@@ -132,7 +134,7 @@ def grid_rules(table: Sequence[Sequence[str | float]]) -> list[Rule | _GridRule]
 class _GridRule:
     i: int
     j: int
-    then: str | float
+    then: str | float | None
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,7 +145,10 @@ class FuzzySystem:
     (zero-order TSK / singleton) or a :class:`Linear` (first-order TSK).
     ``rules`` is a list of :class:`Rule` or the result of :func:`grid_rules` for two inputs.
     ``no_fire`` is returned when every firing is 0 (the step reports it with a status flag).
-    Calling the system gives its output; ``firing(i, ...)`` the normalised firing h_i.
+    Calling the system gives its output; ``firing(i, ...)`` the normalised firing h_i,
+    ``firings(...)`` the vector of all of them. ``fs(x1, x2, consequents=w)`` with a vector
+    state ``w`` (one element per rule) is the adaptive system sum_i w_i h_i
+    (describe.fuzzy_adaptive); its rules may then have ``then=None``.
     """
 
     name: str
@@ -231,11 +236,19 @@ class FuzzySystem:
         return finite(fieldname, v)
 
     def _consequent(self, fieldname: str, then: object) -> object:
+        if then is None:  # given at call time by a consequent vector state
+            return None
         if isinstance(then, str):
             if then not in self.outputs:
                 raise DescriptionError(fieldname, then, f"unknown output label; known: {list(self.outputs)}")
             return self._value(fieldname, self.outputs[then])
         return self._value(fieldname, then)
+
+    def _planned(self, fieldname: str, then: object) -> object:
+        """A consequent for the plan: an open one (``then=None``, given by a state vector at
+        call time) plans as 0 (the plan's outputs y, y_l, y_r are then unused)."""
+        c = self._consequent(fieldname, then)
+        return self._value(fieldname, 0.0) if c is None else c
 
     def _call(self, what: str, args: tuple[ExprLike, ...]) -> FuzzyCall:
         if len(args) != len(self.inputs):
@@ -250,12 +263,29 @@ class FuzzySystem:
                                    f"rule index must be in [0, {len(self.rules) - 1}]")
         return i
 
-    def __call__(self, *args: ExprLike) -> FuzzyCall:
+    def __call__(self, *args: ExprLike, consequents: object = None) -> Expr:
+        if consequents is not None:
+            return self._adaptive(args, consequents)
+        open_rules = [k for k, r in enumerate(self.rules) if r.then is None]
+        if open_rules:
+            raise DescriptionError(f"fuzzy_system[{self.name}].rules[{open_rules[0]}].then", None,
+                                   "a rule without consequent needs fs(..., consequents=w)")
         return self._call("y", args)
+
+    def _adaptive(self, args: tuple[ExprLike, ...], consequents: object) -> Expr:
+        """sum_i w_i h_i with w a vector state (3.20 with state consequents)."""
+        adaptive.check_no_fire(self.name, float(self.no_fire))
+        w = adaptive.state_vector(f"fuzzy_system[{self.name}](consequents=...)", consequents,
+                                  len(self.rules))
+        return adaptive.weighted(w, self.firings(*args))
 
     def firing(self, i: int, *args: ExprLike) -> FuzzyCall:
         """Normalised firing h_i = f_i / sum(f) (the fuzzy basis function; 0 when none fires)."""
         return self._call(f"h{self._rule_index(i)}", args)
+
+    def firings(self, *args: ExprLike) -> Vec:
+        """The vector of normalised firings xi = (h_0, ..., h_{n-1}) in rule order."""
+        return Vec([self.firing(i, *args) for i in range(len(self.rules))])
 
     def _antecedents(self) -> tuple[tuple[int, ...], ...]:
         """MF index per input and rule: -1 = any, -(i + 2) = NOT MF i (plan.FuzzySystem)."""
@@ -310,7 +340,7 @@ class FuzzySystem:
     def lower(self) -> plan.FuzzySystem:
         """Plan entry: MFs per input as written, rule antecedent indices (-1 = any) and
         consequents (numbers, or for first-order TSK rows [c0, a_1, ..., a_p])."""
-        cons = [self._consequent(f"rules[{k}].then", r.then) for k, r in enumerate(self.rules)]
+        cons = [self._planned(f"rules[{k}].then", r.then) for k, r in enumerate(self.rules)]
         order = 1 if any(isinstance(c, Linear) for c in cons) else 0
         rows: tuple[object, ...]
         if order:
@@ -382,8 +412,30 @@ class IT2FuzzySystem(FuzzySystem):
         """Normalised upper firing f_hi_i / sum(f_hi) (6.204; 0 when every f_hi is 0)."""
         return self._call(f"h_hi{self._rule_index(i)}", args)
 
+    def firings(self, *args: ExprLike) -> Vec:
+        raise DescriptionError(f"fuzzy_system[{self.name}].firings", "IT2",
+                               "an IT2 system has firings_lo, firings_hi and zeta")
+
+    def firings_lo(self, *args: ExprLike) -> Vec:
+        """The vector of normalised lower firings (6.204)."""
+        return Vec([self.firing_lo(i, *args) for i in range(len(self.rules))])
+
+    def firings_hi(self, *args: ExprLike) -> Vec:
+        """The vector of normalised upper firings (6.204)."""
+        return Vec([self.firing_hi(i, *args) for i in range(len(self.rules))])
+
+    def zeta(self, *args: ExprLike) -> Vec:
+        """zeta_i = q h_lo_i + (1 - q) h_hi_i of 6.204 (h_hi_i when every f_lo is 0)."""
+        return adaptive.zeta(self.firings_lo(*args), self.firings_hi(*args), float(self.q))
+
+    def _adaptive(self, args: tuple[ExprLike, ...], consequents: object) -> Expr:
+        """u = sum_i theta_i zeta_i (6.204) with theta a vector state (or a pair of them)."""
+        adaptive.check_no_fire(self.name, float(self.no_fire))
+        theta = adaptive.it2_consequents(self.name, self.reducer, consequents, len(self.rules))
+        return adaptive.weighted(theta, self.zeta(*args))
+
     def lower(self) -> plan.FuzzySystem:
-        cons = [self._consequent(f"rules[{k}].then", r.then) for k, r in enumerate(self.rules)]
+        cons = [self._planned(f"rules[{k}].then", r.then) for k, r in enumerate(self.rules)]
         return plan.FuzzySystem(
             name=self.name, type="it2", tnorm=self.tnorm, no_fire=float(self.no_fire),
             inputs=self._inputs_plan(), antecedents=self._antecedents(),

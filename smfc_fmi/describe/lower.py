@@ -57,6 +57,8 @@ def _steps(c: Description) -> tuple[P.Step, ...]:
     groups: dict[tuple[str, str], dict] = {}
 
     def fuzzy(e: FuzzyCall, owner: str, name: str | None, desc: str = "") -> str:
+        if name is not None and "[" in name:
+            name = None  # an element w[i] is not a fuzzy-step name: it copies the value below
         args = tuple(walk(a, owner).tree() for a in e.args)
         key = (e.system.name, json.dumps(args))
         step = groups.get(key)

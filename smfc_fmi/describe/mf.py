@@ -21,10 +21,23 @@ from dataclasses import dataclass, fields
 
 from ..errors import DescriptionError
 from ..plan import MF
-from .checks import finite, positive
+from . import checks
+from .fuzzy_adaptive import refuse_expression
 
 #: Gaussian scale conventions: "2sigma2" is exp(-d^2/(2 s^2)) (3.7); "sigma2" is exp(-d^2/s^2) (6.203).
 GAUSS_SCALES = ("2sigma2", "sigma2")
+
+
+def finite(field: str, value: object) -> float:
+    """An MF parameter: a finite number (a state or other expression is refused, naming the
+    later slice of issue 9 that adapts antecedents)."""
+    refuse_expression(field, value)
+    return checks.finite(field, value)
+
+
+def positive(field: str, value: object) -> float:
+    refuse_expression(field, value)
+    return checks.positive(field, value)
 
 
 def _lower(mf: object) -> MF:

@@ -1,0 +1,227 @@
+"""Adaptive TSK systems whose consequents are controller states (issue 9 part 2, first slice;
+describe/fuzzy_adaptive.py): a type-1 system u1 = sum w_i xi_i and an IT2 system with the BMM
+output of 6.204, u2 = sum theta_i zeta_i, both learning by vector laws (6.212 style
+w' = -gamma s xi, theta' = -gamma s zeta) -- reference vs C per step per numeric, the
+description-level semantics, the misuse errors, and the closed-loop example
+examples/adaptive_tsk.py.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+import re
+
+import numpy as np
+import pytest
+from conftest import ROOT, load_example
+
+import smfc_fmi as sf
+from smfc_fmi import DescriptionError
+from smfc_fmi.backends.fixed import formats, q_raw
+from smfc_fmi.build import cffi_build
+from smfc_fmi.codegen import render_controller
+from smfc_fmi.reference import ReferenceController
+
+STEPS = 400
+Q = 0.3
+F32_REL = 1e-6  # measured 5.0e-7
+#: q16.16 SIL vs the float64 reference, worst |difference| in LSB of each output's format
+Q_LSB = {"u1": 16.0, "u2": 16.0, "xi4": 4.0, "zeta4": 4.0}  # measured 6.0, 5.6, 2.3, 2.9
+TERMS = dict(zip("NZP", (-1.0, 0.0, 1.0)))
+
+
+def _systems() -> tuple[sf.FuzzySystem, sf.IT2FuzzySystem]:
+    e = sf.Variable("e", (-1.0, 1.0), {k: sf.Gaussian(m, 0.4) for k, m in TERMS.items()})
+    de = sf.Variable("de", (-2.0, 2.0), {k: sf.Gaussian(2 * m, 0.8) for k, m in TERMS.items()})
+    e2 = sf.Variable("e", (-1.0, 1.0), {k: sf.IT2GaussianMean(m - 0.1, m + 0.1, 0.4)
+                                        for k, m in TERMS.items()})
+    de2 = sf.Variable("de", (-2.0, 2.0), {k: sf.IT2GaussianMean(2 * m - 0.2, 2 * m + 0.2, 0.8)
+                                          for k, m in TERMS.items()})
+    open_table = sf.grid_rules([[None] * 3] * 3)  # consequents given by the state vectors
+    return (sf.FuzzySystem("t1", [e, de], open_table),
+            sf.IT2FuzzySystem("t2", [e2, de2], open_table, reducer="bmm", q=Q))
+
+
+def _controller() -> sf.Controller:
+    c = sf.Controller("adapt_fs", 0.01, description="adaptive TSK consequents")
+    e = c.input("e", range=(-1.0, 1.0))
+    de = c.input("de", range=(-2.0, 2.0))
+    gamma = c.parameter("gamma", 4.0, range=(0.0, 10.0))
+    w = c.state("w", 0.0, (-2.0, 2.0), shape=(9,), description="type-1 consequents")
+    theta = c.state("theta", 0.1, (-2.0, 2.0), shape=(9,), description="IT2 consequents")
+    t1, t2 = _systems()
+    s = c.signal("s", de + 2.0 * e)
+    xi = c.signal("xi", t1.firings(e, de), "normalised firings xi_i")
+    zeta = c.signal("zeta", t2.zeta(e, de), "zeta_i of 6.204")
+    u1 = c.signal("u1", t1(e, de, consequents=w), "u1 = sum w_i xi_i")
+    u2 = c.signal("u2", t2(e, de, consequents=theta), "u2 = sum theta_i zeta_i (6.204)")
+    c.update(w, -gamma * s * xi, description="w_i' = -gamma s xi_i")
+    c.update(theta, -gamma * s * zeta, description="theta_i' = -gamma s zeta_i (6.212)")
+    c.output("u1", u1)
+    c.output("u2", u2)
+    c.output("xi4", xi[4])
+    c.output("zeta4", zeta[4])
+    return c
+
+
+PLAN = _controller().lower()
+
+
+def _inputs(n: int, seed: int = 3) -> list[list[float]]:
+    rng = random.Random(seed)
+    return [[rng.uniform(-1.0, 1.0), rng.uniform(-2.0, 2.0)] for _ in range(n)]
+
+
+def test_outputs_are_the_weighted_firings_of_the_systems() -> None:
+    """The reference outputs equal the book's formulas evaluated on the systems' own firings
+    (fs.evaluate: the reference fuzzy evaluation) and the states read at that step."""
+    t1, t2 = _systems()
+    ref = ReferenceController(PLAN)
+    names = PLAN.names("outputs")
+    for x in _inputs(30):
+        w = ref.states[:9]
+        th = ref.states[9:]
+        y = dict(zip(names, ref.step(x)[0]))
+        xi = [t1.evaluate(*x, what=f"h{i}") for i in range(9)]
+        lo = [t2.evaluate(*x, what=f"h_lo{i}") for i in range(9)]
+        hi = [t2.evaluate(*x, what=f"h_hi{i}") for i in range(9)]
+        zeta = [Q * a + (1 - Q) * b for a, b in zip(lo, hi)]
+        assert abs(sum(xi) - 1.0) < 1e-12 and abs(sum(zeta) - 1.0) < 1e-12
+        assert y["xi4"] == xi[4] and y["zeta4"] == zeta[4]
+        assert y["u1"] == pytest.approx(sum(a * b for a, b in zip(w, xi)), abs=1e-15)
+        assert y["u2"] == pytest.approx(sum(a * b for a, b in zip(th, zeta)), abs=1e-15)
+    assert max(abs(v) for v in ref.states) > 0.05  # the consequents moved
+
+
+def test_bmm_output_with_constant_consequents_matches_the_state_form() -> None:
+    """With every theta_i = the constant consequent c_i, sum theta zeta is the BMM reducer's y."""
+    _, t2 = _systems()
+    cons = [0.3 * i - 1.0 for i in range(9)]
+    const = sf.IT2FuzzySystem("k", t2.inputs, sf.grid_rules([cons[0:3], cons[3:6], cons[6:9]]),
+                              reducer="bmm", q=Q)
+    for x in _inputs(20, seed=8):
+        lo = [t2.evaluate(*x, what=f"h_lo{i}") for i in range(9)]
+        hi = [t2.evaluate(*x, what=f"h_hi{i}") for i in range(9)]
+        y = sum(c * (Q * a + (1 - Q) * b) for c, a, b in zip(cons, lo, hi))
+        assert const.evaluate(*x) == pytest.approx(y, abs=1e-14)
+
+
+def test_c_reads_the_consequents_from_the_state_struct() -> None:
+    src = render_controller(PLAN, "float64")["adapt_fs.c"]
+    assert "self->x.w[8]" in src and "self->x.theta[0]" in src
+
+
+def test_misuse_raises_description_errors() -> None:
+    t1, t2 = _systems()
+    c = sf.Controller("bad", 0.01)
+    e, de = c.input("e", range=(-1.0, 1.0)), c.input("de", range=(-2.0, 2.0))
+    w8 = c.state("w8", 0.0, (-1.0, 1.0), shape=(8,))
+    w9 = c.state("w9", 0.0, (-1.0, 1.0), shape=(9,))
+    p9 = c.parameter("p9", [0.0] * 9)
+    m = c.state("m", 0.0, (-1.0, 1.0))
+    cases = [
+        (lambda: t1(e, de, consequents=w8), "expected (9,)"),
+        (lambda: t1(e, de, consequents=p9), "must be controller states"),
+        (lambda: t1(e, de, consequents=[0.0] * 9), "expected a vector state"),
+        (lambda: t1(e, de), "needs fs(..., consequents=w)"),
+        (lambda: t2.firings(e, de), "firings_lo, firings_hi and zeta"),
+        (lambda: t2(e, de, consequents=(w9, w8)), "expected (9,)"),
+        (lambda: t2(e, de, consequents=(w9,)), "a pair (lo, hi)"),
+        (lambda: sf.IT2FuzzySystem("k", t2.inputs, t2.rules, reducer="km")(e, de, consequents=w9),
+         "other reducers with state consequents are not yet supported"),
+        (lambda: sf.FuzzySystem("k", t1.inputs, t1.rules, no_fire=1.0)(e, de, consequents=w9),
+         "must be 0 with state consequents"),
+        (lambda: sf.Gaussian(m, 0.4), "antecedent adaptation"),
+        (lambda: sf.IT2GaussianMean(-0.1, 0.1, m), "antecedent adaptation"),
+    ]
+    for make, text in cases:
+        with pytest.raises(DescriptionError, match=re.escape(text)):
+            make()
+
+
+def test_interval_consequents_use_their_midpoints() -> None:
+    _, t2 = _systems()
+    c = sf.Controller("pair", 0.01)
+    e, de = c.input("e", range=(-1.0, 1.0)), c.input("de", range=(-2.0, 2.0))
+    lo = c.state("lo", -0.5, (-1.0, 1.0), shape=(9,))
+    hi = c.state("hi", 0.25, (-1.0, 1.0), shape=(9,))
+    c.update(lo, 0.0)
+    c.update(hi, 0.0)
+    c.output("u", c.signal("u", t2(e, de, consequents=(lo, hi))))
+    ref = ReferenceController(c.lower())
+    for x in _inputs(5):
+        assert ref.step(x)[0][0] == pytest.approx(-0.125, abs=1e-15)
+
+
+# -- C, per numeric ------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def builds(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    root = tmp_path_factory.mktemp("adapt_builds")
+    return {n: cffi_build.build_controller(PLAN, n, build_root=root)
+            for n in ("float64", "float32", "q16.16")}
+
+
+def _lockstep(c, ins):
+    c.reset()
+    ref = ReferenceController(PLAN)
+    return [(c.step(u), ref.step(u)) for u in ins]
+
+
+@pytest.mark.c
+def test_float64_bit_identical(builds) -> None:
+    c = builds["float64"]
+    ref = ReferenceController(PLAN)
+    c.reset()
+    for u in _inputs(STEPS):
+        assert c.step(u) == ref.step(u)
+    assert c.states == ref.states
+
+
+@pytest.mark.c
+def test_float32_within_stated_bound(builds) -> None:
+    ins = [[float(np.float32(v)) for v in u] for u in _inputs(STEPS)]
+    worst = 0.0
+    for (y, f), (yr, fr) in _lockstep(builds["float32"], ins):
+        assert f == fr
+        worst = max(worst, *(abs(a - b) / max(1.0, abs(b)) for a, b in zip(y, yr)))
+    assert 0.0 < worst <= F32_REL, worst
+
+
+@pytest.mark.c
+def test_fixed_point_within_stated_lsb(builds) -> None:
+    rep = formats(PLAN)
+    fin = [rep["inputs"][n]["frac"] for n in PLAN.names("inputs")]
+    fout = [rep["outputs"][n]["frac"] for n in PLAN.names("outputs")]
+    ins = [[q_raw(v, f) / 2.0**f for v, f in zip(u, fin)] for u in _inputs(STEPS)]
+    names = PLAN.names("outputs")
+    worst = dict.fromkeys(names, 0.0)
+    for (y, f), (yr, fr) in _lockstep(builds["q16.16"], ins):
+        assert f == fr
+        for n, a, b, fo in zip(names, y, yr, fout):
+            worst[n] = max(worst[n], abs(a - b) * 2.0**fo)
+    bad = {n: (w, Q_LSB[n]) for n, w in worst.items() if w > Q_LSB[n]}
+    assert not bad, bad
+    assert worst["u1"] > 1.0, worst  # the states accumulate rounding: the bound is not vacuous
+
+
+# -- the closed-loop example ---------------------------------------------------------------------
+EX = load_example(ROOT / "examples" / "adaptive_tsk.py")
+
+
+@pytest.mark.c
+@pytest.mark.parametrize("run", EX.EXPERIMENT.runs, ids=lambda r: r.name)
+def test_adaptive_tsk_example_learns_within_bounds(run) -> None:
+    from smfc_fmi.sim.run import sil
+
+    traj, rep = sil(run, run.controller.lower(), "float64", log=lambda *_: None)
+    assert rep["max_rel_diff"] == 0.0
+    period = 2.0 * math.pi
+    t, e = traj.time, np.abs(traj["e"])
+    first = float(e[t < period].sum()) * EX.T
+    last = float(e[t >= t[-1] - period].sum()) * EX.T
+    print(run.name, first, last, last / first)
+    assert last <= 0.5 * first, (first, last)
+    ws = np.array([traj[f"consequents[{i}]"] for i in range(EX.N)])
+    assert np.all(np.abs(ws) <= EX.W_MAX)
+    assert float(np.abs(ws).max()) > 5.0, float(np.abs(ws).max())  # the consequents learned
