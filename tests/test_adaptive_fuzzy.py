@@ -20,6 +20,7 @@ import smfc_fmi as sf
 from smfc_fmi import DescriptionError
 from smfc_fmi.backends.fixed import formats, q_raw
 from smfc_fmi.build import cffi_build
+from smfc_fmi.build.fmu import build_controller_fmu
 from smfc_fmi.codegen import render_controller
 from smfc_fmi.reference import ReferenceController
 
@@ -204,6 +205,27 @@ def test_fixed_point_within_stated_lsb(builds) -> None:
     assert not bad, bad
     assert worst["u1"] > 1.0, worst  # the states accumulate rounding: the bound is not vacuous
 
+
+@pytest.mark.c
+@pytest.mark.parametrize("version", [2, 3])
+def test_fmu_matches_reference(version: int, tmp_path) -> None:
+    """The FMU (float64) steps the learning consequents bit-identically to the reference."""
+    import fmpy
+
+    path = build_controller_fmu(PLAN, tmp_path / f"adapt{version}.fmu", fmi_version=version)
+    const = {"e": 0.3, "de": -0.7}
+    names = [*PLAN.names("outputs"), "w[4]", "theta[4]"]
+    res = fmpy.simulate_fmu(str(path), stop_time=0.5, output_interval=0.01, start_values=const,
+                            output=names)
+    ref = ReferenceController(PLAN)
+    want = []
+    for _ in range(len(res)):
+        w4, th4 = ref.states[4], ref.states[13]
+        want.append([*ref.step([const["e"], const["de"]])[0], w4, th4])
+    got = np.array([[row[n] for n in names] for row in res])
+    assert len(res) == 51
+    np.testing.assert_array_equal(got, np.array(want))
+    assert abs(got[-1, -1] - 0.1) > 1e-3  # theta[4] learned
 
 # -- the closed-loop example ---------------------------------------------------------------------
 EX = load_example(ROOT / "examples" / "adaptive_tsk.py")
