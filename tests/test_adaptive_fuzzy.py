@@ -231,19 +231,29 @@ def test_fmu_matches_reference(version: int, tmp_path) -> None:
 EX = load_example(ROOT / "examples" / "adaptive_tsk.py")
 
 
+#: q16.16 closed loop vs the float64 reference in lockstep: |u|, |w_i| differences (measured
+#: 1.73e-5 and 1.81e-5 over both runs)
+Q_ABS = 5e-5
+
+
 @pytest.mark.c
+@pytest.mark.parametrize("numeric", ["float64", "q16.16"])
 @pytest.mark.parametrize("run", EX.EXPERIMENT.runs, ids=lambda r: r.name)
-def test_adaptive_tsk_example_learns_within_bounds(run) -> None:
+def test_adaptive_tsk_example_learns_within_bounds(run, numeric: str) -> None:
     from smfc_fmi.sim.run import sil
 
-    traj, rep = sil(run, run.controller.lower(), "float64", log=lambda *_: None)
-    assert rep["max_rel_diff"] == 0.0
+    traj, rep = sil(run, run.controller.lower(), numeric, log=lambda *_: None)
+    if numeric == "float64":
+        assert rep["max_rel_diff"] == 0.0
+    else:
+        diffs = [v for k, v in rep.items() if k.startswith("max_abs_diff_consequents")]
+        assert len(diffs) == EX.N and max(diffs) <= Q_ABS and rep["max_abs_diff_u"] <= Q_ABS, rep
+        assert max(diffs) > 0.0
     period = 2.0 * math.pi
     t, e = traj.time, np.abs(traj["e"])
     first = float(e[t < period].sum()) * EX.T
     last = float(e[t >= t[-1] - period].sum()) * EX.T
-    print(run.name, first, last, last / first)
-    assert last <= 0.5 * first, (first, last)
+    assert last <= 0.5 * first, (first, last)  # measured 0.260 (t1), 0.263 (it2)
     ws = np.array([traj[f"consequents[{i}]"] for i in range(EX.N)])
     assert np.all(np.abs(ws) <= EX.W_MAX)
     assert float(np.abs(ws).max()) > 5.0, float(np.abs(ws).max())  # the consequents learned
