@@ -121,6 +121,18 @@ static inline smfc_real smfc_clip_f(smfc_real x, smfc_real lo, smfc_real hi)
     return x < lo ? lo : (x > hi ? hi : x);
 }
 
+/* a state's next value committed: clip(next, lo, hi); a NaN next value (a law fed by an
+ * overflow, inf - inf ...) keeps the old value and sets SMFC_FLAG_NONFINITE in *flags */
+static inline smfc_real smfc_commit_f(smfc_real next, smfc_real old, smfc_real lo, smfc_real hi,
+                                      unsigned *flags)
+{
+    if (next != next) {
+        *flags |= SMFC_FLAG_NONFINITE;
+        return old;
+    }
+    return smfc_clip_f(next, lo, hi);
+}
+
 static inline smfc_real smfc_min_f(smfc_real a, smfc_real b) { return a < b ? a : b; }
 
 static inline smfc_real smfc_max_f(smfc_real a, smfc_real b) { return a > b ? a : b; }

@@ -71,8 +71,9 @@ class FloatPrinter(Printer):
 
     def commit(self, c: Commit) -> Line:
         lit = self.backend.literal
-        return Line(f"{c_name(c.state)} = smfc_clip_f({c_name(c.next)}, {lit(c.lo)}, {lit(c.hi)});",
-                    "")
+        state = c_name(c.state)
+        return Line(f"{state} = smfc_commit_f({c_name(c.next)}, {state}, {lit(c.lo)}, "
+                    f"{lit(c.hi)}, &flags);", "")
 
     def nonfinite(self, outputs: list[str]) -> tuple[list[Line], str]:
         return [], "!(" + "\n        && ".join(f"smfc_isfinite_f(out->{o})" for o in outputs) + ")"

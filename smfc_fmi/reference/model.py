@@ -72,7 +72,9 @@ def py_source(plan: Plan) -> str:
     L.append(f"    if dom[0]: flags |= {FLAG_DOMAIN}")
     for u in plan.updates:
         q = plan.states[idx[u.state]]
-        L.append(f"    st[{idx[u.state]}] = {_ns_name('clip')}(n_{cident(u.state)}, {q.min!r}, {q.max!r})")
+        n = f"n_{cident(u.state)}"
+        L.append(f"    if {n} != {n}: flags |= {FLAG_NONFINITE}")  # a NaN law keeps the state
+        L.append(f"    else: st[{idx[u.state]}] = {_ns_name('clip')}({n}, {q.min!r}, {q.max!r})")
     L.append("    return out, flags")
     return "\n".join(L) + "\n"
 
@@ -118,4 +120,7 @@ class ReferenceController:
     def step(self, inputs: Sequence[float]) -> tuple[tuple[float, ...], int]:
         if len(inputs) != len(self.plan.inputs):
             raise ValueError(f"expected {len(self.plan.inputs)} inputs, got {len(inputs)}")
+        if not all(math.isfinite(v) for v in inputs):
+            # refused as the C host boundary (NAME_step_d) does: NaN outputs, states unchanged
+            return (math.nan,) * len(self.plan.outputs), FLAG_DOMAIN | FLAG_NONFINITE
         return self._step(inputs, self.params, self.states)
