@@ -13,6 +13,7 @@ import click
 import smfc_fmi as sf
 from smfc_fmi.describe.experiment import run_plants
 from smfc_fmi.describe.fis import spec_source
+from smfc_fmi.sim.soak import soak_spec
 from smfc_fmi.tuning.progress import Bar
 from smfc_fmi.tuning.space import ALGORITHMS, parse_dimension, resolve
 
@@ -141,6 +142,25 @@ def fmu(spec: str, fmi_version: str, numeric: str, out: str, run_name: str | Non
     plan = sf.load_spec(spec).plan(run_name)
     path = sf.build_fmu(plan, out, fmi=int(fmi_version), numeric=numeric, platforms=platforms)
     _log(f"{plan.name}: {path}")
+
+
+@main.command()
+@click.argument("spec", type=click.Path(exists=True, dir_okay=False))
+@click.option("--run", "run_name", default=None,
+              help="soak this run or controller (default: every controller with states)")
+@click.option("--steps", default=1_000_000, show_default=True, type=click.IntRange(min=1))
+@click.option("--seed", default=0, show_default=True, type=int)
+@click.option("--numeric", "numerics", multiple=True, type=click.Choice(sf.NUMERICS),
+              help="repeatable; default: every numeric the controller supports")
+def soak(spec: str, run_name: str | None, steps: int, seed: int,
+         numerics: tuple[str, ...]) -> None:
+    """Step the compiled controllers over seeded inputs with disturbances and sensor faults
+    (NaN, +-inf, stuck values, spikes); exit 1 on a state outside its bounds or not finite, or
+    a fault without a flag."""
+    reports = soak_spec(sf.load_spec(spec).plans, run_name, steps, seed,
+                        numerics or sf.NUMERICS, click.echo)
+    if not all(r.ok for r in reports):
+        sys.exit(1)
 
 
 @main.command()

@@ -16,14 +16,17 @@ semantics" in the README, for every numeric):
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..backends import NUMERICS
 from ..backends.fixed import formats
 from ..build.cffi_build import CController, build_controller
+from ..errors import DescriptionError
 from ..plan import FLAG_DOMAIN, FLAG_NONFINITE, Plan
+from .run import unsupported
 
 #: fault kinds of the generator, in the order of their codes in :attr:`Faults.kind`
 FAULT_KINDS = ("nan", "+inf", "-inf", "stuck", "spike")
@@ -200,3 +203,26 @@ def soak(plan: Plan, steps: int = 1_000_000, seed: int = 0, numeric: str = "floa
 def soaked_plans(plans: dict[str, Plan]) -> dict[str, Plan]:
     """The plans that have states (update laws): the ones a soak is about."""
     return {k: p for k, p in plans.items() if p.states}
+
+
+def soak_spec(plans: dict[str, Plan], run: str | None = None, steps: int = 1_000_000,
+              seed: int = 0, numerics: Sequence[str] = NUMERICS,
+              log: Callable[[str], None] = lambda _: None) -> list[SoakReport]:
+    """Soak ``run`` (a run or controller name; every plan with states when None) in every
+    numeric of ``numerics`` that supports it (the others are logged and skipped)."""
+    if run is None:
+        chosen = list(soaked_plans(plans).values())
+    else:
+        chosen = [p for k, p in plans.items() if run in (k, p.name)][:1]
+        if not chosen:
+            raise DescriptionError("--run", run, f"unknown; choose one of {sorted(plans)}")
+    reports = []
+    for plan in chosen:
+        for numeric in numerics:
+            why = unsupported(plan, numeric)
+            if why is not None:
+                log(f"{plan.name} ({numeric}): skipped, {why}")
+                continue
+            reports.append(soak(plan, steps, seed, numeric))
+            log(reports[-1].summary())
+    return reports
