@@ -157,7 +157,7 @@ def soak(spec: str, run_name: str | None, steps: int, seed: int,
     """Step the compiled controllers over seeded inputs with disturbances and sensor faults
     (NaN, +-inf, stuck values, spikes); exit 1 on a state outside its bounds or not finite, or
     a fault without a flag."""
-    reports = soak_spec(sf.load_spec(spec).plans, run_name, steps, seed,
+    reports = soak_spec(sf.load_spec(spec), run_name, steps, seed,
                         numerics or sf.NUMERICS, click.echo)
     if not all(r.ok for r in reports):
         sys.exit(1)

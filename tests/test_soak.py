@@ -25,7 +25,7 @@ def _adaptive_plans() -> dict[str, Plan]:
     """Every example plan with states (update laws), once per distinct plan."""
     seen: dict[str, Plan] = {}
     for path in sorted(EXAMPLES.glob("*.py")):
-        for key, plan in soaked_plans(sf.load_spec(path).plans).items():
+        for plan in soaked_plans(sf.load_spec(path).plans).values():
             seen.setdefault(plan.digest, plan)
     return {p.name + "/" + p.digest[:6]: p for p in seen.values()}
 
@@ -61,8 +61,9 @@ def test_generator_is_seeded_and_faulty() -> None:
 @pytest.mark.parametrize("key", sorted(PLANS))
 def test_soak_a_million_steps(key: str) -> None:
     plan = PLANS[key]
+    faults = generate(plan, 1_000_000, seed=1)
     for numeric in ("float64", "q16.16"):
-        rep = soak(plan, 1_000_000, seed=1, numeric=numeric)
+        rep = soak(plan, numeric=numeric, faults=faults)
         assert rep.ok, rep.summary()
         assert rep.checkpoints == 100 and rep.nonfinite_input_steps > 10_000
         assert rep.flagged_steps >= rep.nonfinite_input_steps
@@ -164,7 +165,7 @@ def test_nan_state_is_a_violation() -> None:
 
 def test_unknown_run_is_a_description_error() -> None:
     with pytest.raises(DescriptionError, match="--run"):
-        soak_spec(sf.load_spec(EXAMPLES / "cartpole_smc.py").plans, "nope")
+        soak_spec(sf.load_spec(EXAMPLES / "cartpole_smc.py"), "nope")
 
 
 @pytest.mark.c

@@ -24,8 +24,8 @@ import numpy as np
 from ..backends import NUMERICS
 from ..backends.fixed import formats
 from ..build.cffi_build import CController, build_controller
-from ..errors import DescriptionError
 from ..plan import FLAG_DOMAIN, FLAG_NONFINITE, Plan
+from ..spec_file import Spec
 from .run import unsupported
 
 #: fault kinds of the generator, in the order of their codes in :attr:`Faults.kind`
@@ -180,12 +180,14 @@ def _check_steps(rep: SoakReport, f: Faults, lo: int, y: np.ndarray, flags: np.n
 
 def soak(plan: Plan, steps: int = 1_000_000, seed: int = 0, numeric: str = "float64",
          chunk: int = 10_000, model: FaultModel = FaultModel(),
-         ctrl: CController | None = None) -> SoakReport:
-    """Step the compiled ``plan`` in ``numeric`` over :func:`generate`'s inputs; check the
-    states every ``chunk`` steps and at the end, the flags at every step."""
+         ctrl: CController | None = None, faults: Faults | None = None) -> SoakReport:
+    """Step the compiled ``plan`` in ``numeric`` over :func:`generate`'s inputs (or the
+    ``faults`` given, e.g. shared by several numerics); check the states every ``chunk`` steps
+    and at the end, the flags at every step."""
     ctrl = ctrl if ctrl is not None else build_controller(plan, numeric)
     ctrl.reset()
-    f = generate(plan, steps, seed, model)
+    f = faults if faults is not None else generate(plan, steps, seed, model)
+    steps = len(f.inputs)
     rep = SoakReport(plan.name, ctrl.numeric, steps=steps,
                      fault_steps=int(np.count_nonzero(f.faulted)),
                      nonfinite_input_steps=int(np.count_nonzero(f.nonfinite)),
@@ -205,24 +207,20 @@ def soaked_plans(plans: dict[str, Plan]) -> dict[str, Plan]:
     return {k: p for k, p in plans.items() if p.states}
 
 
-def soak_spec(plans: dict[str, Plan], run: str | None = None, steps: int = 1_000_000,
+def soak_spec(spec: Spec, run: str | None = None, steps: int = 1_000_000,
               seed: int = 0, numerics: Sequence[str] = NUMERICS,
               log: Callable[[str], None] = lambda _: None) -> list[SoakReport]:
-    """Soak ``run`` (a run or controller name; every plan with states when None) in every
-    numeric of ``numerics`` that supports it (the others are logged and skipped)."""
-    if run is None:
-        chosen = list(soaked_plans(plans).values())
-    else:
-        chosen = [p for k, p in plans.items() if run in (k, p.name)][:1]
-        if not chosen:
-            raise DescriptionError("--run", run, f"unknown; choose one of {sorted(plans)}")
+    """Soak ``run`` of ``spec`` (a run or controller name; every plan with states when None)
+    in every numeric of ``numerics`` that supports it (the others are logged and skipped)."""
+    chosen = list(soaked_plans(spec.plans).values()) if run is None else [spec.plan(run)]
     reports = []
     for plan in chosen:
+        faults = generate(plan, steps, seed)
         for numeric in numerics:
             why = unsupported(plan, numeric)
             if why is not None:
                 log(f"{plan.name} ({numeric}): skipped, {why}")
                 continue
-            reports.append(soak(plan, steps, seed, numeric))
+            reports.append(soak(plan, steps, seed, numeric, faults=faults))
             log(reports[-1].summary())
     return reports
