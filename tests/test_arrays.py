@@ -174,8 +174,8 @@ def test_c_layout_arrays_in_the_structs() -> None:
     assert "    smfc_real w[4];" in h and "    smfc_real mv[2];" in h
     assert "self->p.theta[2] = 1.0;" in c and "self->x.w[1] = 0.1;" in c
     assert "const smfc_real sig_xi_3 = smfc_exp_f(" in c
-    assert "self->x.d[3] = smfc_clip_f(n_d_3, (-2.0), 2.0);" in c
-    assert "self->x.w[3] = smfc_clip_f(n_w_3, (-0.05), 1.0);" in c
+    assert "self->x.d[3] = smfc_commit_f(n_d_3, self->x.d[3], (-2.0), 2.0, &flags);" in c
+    assert "self->x.w[3] = smfc_commit_f(n_w_3, self->x.w[3], (-0.05), 1.0, &flags);" in c
     q = render_controller(PLAN, "q16.16")["vec.h"]
     assert "#define vec_FRAC_STATE_w_3 " in q and "#define vec_FRAC_IN_x_0 29 " in q
     assert "    smfc_q w[4]; /* per element: Q2.30; Q1.31 */" in q or "smfc_q w[4];" in q

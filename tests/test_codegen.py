@@ -141,7 +141,7 @@ def test_one_operation_per_statement_in_reference_order() -> None:
                  "const smfc_real t_u_9 = smfc_sign_f(sig_s);",
                  "const smfc_real t_u_10 = self->x.K_hat * t_u_9;",
                  "const smfc_real tn_K_hat_6 = 0.001f * tn_K_hat_5;",
-                 "self->x.K_hat = smfc_clip_f(n_K_hat, 0.0f, 5.0f);"):
+                 "self->x.K_hat = smfc_commit_f(n_K_hat, self->x.K_hat, 0.0f, 5.0f, &flags);"):
         assert stmt in c32, stmt
     assert c32.index("t_u_9 =") < c32.index("t_u_10 =") < c32.index("sig_u =")
 

@@ -120,7 +120,4 @@ class ReferenceController:
     def step(self, inputs: Sequence[float]) -> tuple[tuple[float, ...], int]:
         if len(inputs) != len(self.plan.inputs):
             raise ValueError(f"expected {len(self.plan.inputs)} inputs, got {len(inputs)}")
-        if not all(math.isfinite(v) for v in inputs):
-            # refused as the C host boundary (NAME_step_d) does: NaN outputs, states unchanged
-            return (math.nan,) * len(self.plan.outputs), FLAG_DOMAIN | FLAG_NONFINITE
         return self._step(inputs, self.params, self.states)
