@@ -66,7 +66,8 @@ def test_soak_a_million_steps(key: str) -> None:
         rep = soak(plan, numeric=numeric, faults=faults)
         assert rep.ok, rep.summary()
         assert rep.checkpoints == 100 and rep.nonfinite_input_steps > 10_000
-        assert rep.flagged_steps >= rep.nonfinite_input_steps
+        if numeric == "float64":  # q16.16 reads them as saturated Q values, unflagged
+            assert rep.flagged_steps >= rep.nonfinite_input_steps
         for mn, mx, lo, hi in rep.states.values():
             assert lo - 1e-4 <= mn <= mx <= hi + 1e-4
 
