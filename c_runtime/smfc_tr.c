@@ -685,18 +685,23 @@ static void wm_left(const smfc_real *c, int neg, const smfc_real *f_lo, const sm
 #define TR_OUTLINE
 #endif
 
-int smfc_tr_check_f(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
-                    const smfc_real *f_hi, size_t n)
+/* smfc_tr_check_f, and (cons 0: c_lo, c_hi unread) its firings' part alone for the ordered
+ * path, whose constant consequents the generator validated (smfc_fmi/backends/base.py
+ * consequent_order) */
+SMFC_BODY int check_inputs(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
+                           const smfc_real *f_hi, size_t n, int cons)
 {
     size_t i;
     smfc_real nf = SMFC_R(0.0), top = SMFC_R(0.0);
     int bad = 0;
-    if (n == 0 || c_lo == NULL || c_hi == NULL || f_lo == NULL || f_hi == NULL) {
+    if (n == 0 || (cons && (c_lo == NULL || c_hi == NULL)) || f_lo == NULL || f_hi == NULL) {
         return SMFC_TR_INVALID;
     }
     for (i = 0; i < n; i++) { /* no early exit, no branches */
-        smfc_real cl = c_lo[i], ch = c_hi[i], fl = f_lo[i], fh = f_hi[i];
-        nf += ((cl - cl) + (ch - ch)) + ((fl - fl) + (fh - fh)); /* 0, or NaN if one is not finite */
+        const smfc_real fl = f_lo[i], fh = f_hi[i];
+        const smfc_real cl = cons ? c_lo[i] : SMFC_R(0.0), ch = cons ? c_hi[i] : SMFC_R(0.0);
+        nf += cons ? ((cl - cl) + (ch - ch)) + ((fl - fl) + (fh - fh)) /* 0, or NaN if one */
+                   : (fl - fl) + (fh - fh);                              /* is not finite */
         bad |= (cl > ch) | (fl < SMFC_R(0.0)) | (fl > fh);
         top = fh > top ? fh : top;
     }
@@ -704,6 +709,17 @@ int smfc_tr_check_f(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_rea
         return SMFC_TR_INVALID;
     }
     return top > SMFC_R(0.0) ? SMFC_TR_OK : SMFC_TR_NO_FIRE;
+}
+
+int smfc_tr_check_f(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
+                    const smfc_real *f_hi, size_t n)
+{
+    return check_inputs(c_lo, c_hi, f_lo, f_hi, n, 1);
+}
+
+static int check_firings(const smfc_real *f_lo, const smfc_real *f_hi, size_t n)
+{
+    return check_inputs(NULL, NULL, f_lo, f_hi, n, 0);
 }
 
 /* validate; on anything but OK write the no_fire values */
@@ -836,21 +852,10 @@ TR_OUTLINE static int wm_mid(const smfc_real *c_lo, const smfc_real *c_hi, const
     return SMFC_TR_OK;
 }
 
-/* km, ekm, iasc, eiasc with the two orders of the ends given (order[0..2n), see smfc_tr.h) */
-TR_OUTLINE static int given_sides(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
-                                  const smfc_real *f_lo, const smfc_real *f_hi,
-                                  const unsigned short *order, size_t n, smfc_tr_slot_f *work,
-                                  smfc_real *y_l, smfc_real *y_r)
-{
-    ordered_sides(m, c_lo, c_hi, f_lo, f_hi, order, n, work, y_l, y_r);
-    return SMFC_TR_OK;
-}
-
-/* smfc_tr_reduce_f and smfc_tr_reduce_ordered_f (order NULL: sort in the step) */
-SMFC_BODY int reduce(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
-                     const smfc_real *f_lo, const smfc_real *f_hi, size_t n,
-                     const unsigned short *order, smfc_real q, smfc_real no_fire_l,
-                     smfc_real no_fire_r, smfc_tr_slot_f *work, smfc_real *y_l, smfc_real *y_r)
+int smfc_tr_reduce_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
+                     const smfc_real *f_lo, const smfc_real *f_hi, size_t n, smfc_real q,
+                     smfc_real no_fire_l, smfc_real no_fire_r, smfc_tr_slot_f *work,
+                     smfc_real *y_l, smfc_real *y_r)
 {
     const int sorting = (unsigned)m <= (unsigned)SMFC_TR_SORTFREE;
     int rc = begin(c_lo, c_hi, f_lo, f_hi, n, no_fire_l, no_fire_r, sorting, work, y_l, y_r);
@@ -874,20 +879,9 @@ SMFC_BODY int reduce(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c
         return first_order_sides(c_lo, c_hi, f_lo, f_hi, n, y_l, y_r);
     case SMFC_TR_WM:
         return wm_mid(c_lo, c_hi, f_lo, f_hi, n, y_l, y_r);
-    default: /* km, ekm, iasc, eiasc: sorted here unless the orders are given */
-        if (order != NULL) {
-            return given_sides(m, c_lo, c_hi, f_lo, f_hi, order, n, work, y_l, y_r);
-        }
+    default: /* km, ekm, iasc, eiasc: sorted here */
         return sorted_sides(m, c_lo, c_hi, f_lo, f_hi, n, work, y_l, y_r);
     }
-}
-
-int smfc_tr_reduce_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
-                     const smfc_real *f_lo, const smfc_real *f_hi, size_t n, smfc_real q,
-                     smfc_real no_fire_l, smfc_real no_fire_r, smfc_tr_slot_f *work,
-                     smfc_real *y_l, smfc_real *y_r)
-{
-    return reduce(m, c_lo, c_hi, f_lo, f_hi, n, NULL, q, no_fire_l, no_fire_r, work, y_l, y_r);
 }
 
 int smfc_tr_reduce_ordered_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
@@ -896,5 +890,10 @@ int smfc_tr_reduce_ordered_f(smfc_tr_method m, const smfc_real *c_lo, const smfc
                              smfc_real no_fire_r, smfc_tr_slot_f *work, smfc_real *y_l,
                              smfc_real *y_r)
 {
-    return reduce(m, c_lo, c_hi, f_lo, f_hi, n, order, q, no_fire_l, no_fire_r, work, y_l, y_r);
+    if (order == NULL || (unsigned)m > (unsigned)SMFC_TR_EIASC) {
+        return smfc_tr_reduce_f(m, c_lo, c_hi, f_lo, f_hi, n, q, no_fire_l, no_fire_r, work, y_l,
+                                y_r);
+    }
+    return reduce_given(m, c_lo, c_hi, f_lo, f_hi, n, order, no_fire_l, no_fire_r, work, y_l,
+                        y_r);
 }

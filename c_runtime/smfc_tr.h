@@ -70,7 +70,9 @@ int smfc_tr_reduce_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c
  * consequents): order[0..n) lists the rules by ascending c_lo, order[n..2n) by ascending -c_hi,
  * ties in rule order each (the order the sorts give). km, ekm, iasc and eiasc then load the
  * ends in that order instead of sorting them (same slots, same result bit for bit); order NULL
- * or another method: smfc_tr_reduce_f. */
+ * or another method: smfc_tr_reduce_f. With the orders, only the firings are checked (as
+ * smfc_tr_check_f checks them): the caller guarantees the consequents finite with
+ * c_lo <= c_hi, as the generator validates its constants (smfc_fmi/backends/base.py). */
 int smfc_tr_reduce_ordered_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,
                              const smfc_real *f_lo, const smfc_real *f_hi, size_t n,
                              const unsigned short *order, smfc_real q, smfc_real no_fire_l,

@@ -400,20 +400,22 @@ static void wm_left(const smfc_q *c, int neg, const smfc_q *f_lo, const smfc_q *
 
 /* ---- public functions ---- */
 
-/* OK, NO_FIRE or INVALID for the inputs (see the header) */
-static int check(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
-                 const smfc_q *f_hi, size_t n)
+/* OK, NO_FIRE or INVALID for the inputs (see the header); cons 0: the firings' part alone
+ * (c_lo, c_hi unread), for the ordered path, whose constant consequents the generator
+ * validated (smfc_fmi/backends/base.py consequent_order) */
+SMFC_BODY int check_inputs(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
+                           const smfc_q *f_hi, size_t n, int cons)
 {
     size_t i;
     int ok = 1, fired = 0;
     smfc_q cmin = 0, cmax = 0;
     int64_t maxabs;
-    if (n == 0 || n > SMFC_TR_MAX_RULES_Q || c_lo == NULL || c_hi == NULL || f_lo == NULL ||
-        f_hi == NULL) {
+    if (n == 0 || n > SMFC_TR_MAX_RULES_Q || (cons && (c_lo == NULL || c_hi == NULL)) ||
+        f_lo == NULL || f_hi == NULL) {
         return SMFC_TR_INVALID;
     }
     for (i = 0; i < n; i++) { /* no early exit: one predictable loop */
-        const smfc_q cl = c_lo[i], ch = c_hi[i], fl = f_lo[i], fh = f_hi[i];
+        const smfc_q cl = cons ? c_lo[i] : 0, ch = cons ? c_hi[i] : 0, fl = f_lo[i], fh = f_hi[i];
         ok &= (cl <= ch) & (fl >= 0) & (fl <= fh) & (fh <= SMFC_Q30_ONE);
         cmin = cl < cmin ? cl : cmin;
         cmax = ch > cmax ? ch : cmax;
@@ -424,6 +426,17 @@ static int check(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
         return SMFC_TR_INVALID;
     }
     return fired ? SMFC_TR_OK : SMFC_TR_NO_FIRE;
+}
+
+static int check(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo, const smfc_q *f_hi,
+                 size_t n)
+{
+    return check_inputs(c_lo, c_hi, f_lo, f_hi, n, 1);
+}
+
+static int check_firings(const smfc_q *f_lo, const smfc_q *f_hi, size_t n)
+{
+    return check_inputs(NULL, NULL, f_lo, f_hi, n, 0);
 }
 
 int smfc_tr_wm_bounds_q(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
@@ -443,11 +456,10 @@ int smfc_tr_wm_bounds_q(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_
     return SMFC_TR_OK;
 }
 
-/* smfc_tr_reduce_q and smfc_tr_reduce_ordered_q (order NULL: sort in the step) */
-SMFC_BODY int reduce(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
-                     const smfc_q *f_lo, const smfc_q *f_hi, size_t n,
-                     const unsigned short *order, smfc_q q, smfc_q no_fire_l, smfc_q no_fire_r,
-                     smfc_tr_slot_q *work, smfc_q *y_l, smfc_q *y_r)
+int smfc_tr_reduce_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
+                     const smfc_q *f_lo, const smfc_q *f_hi, size_t n, smfc_q q,
+                     smfc_q no_fire_l, smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l,
+                     smfc_q *y_r)
 {
     const int sorting = m == SMFC_TR_KM || m == SMFC_TR_EKM || m == SMFC_TR_IASC ||
                         m == SMFC_TR_EIASC || m == SMFC_TR_SORTFREE;
@@ -517,10 +529,6 @@ SMFC_BODY int reduce(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
     }
     default: { /* the sorting methods: y_l on c_lo, then y_r on -c_hi in the same work */
         smfc_q yl;
-        if (order != NULL) { /* the orders decided at generation */
-            ordered_sides(m, c_lo, c_hi, f_lo, f_hi, order, n, work, y_l, y_r);
-            return SMFC_TR_OK;
-        }
         load_sorted(c_lo, 0, f_lo, f_hi, n, work);
         yl = on_sorted(m, work, n, 0);
         load_sorted(c_hi, 1, f_lo, f_hi, n, work);
@@ -531,18 +539,15 @@ SMFC_BODY int reduce(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
     }
 }
 
-int smfc_tr_reduce_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
-                     const smfc_q *f_lo, const smfc_q *f_hi, size_t n, smfc_q q,
-                     smfc_q no_fire_l, smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l,
-                     smfc_q *y_r)
-{
-    return reduce(m, c_lo, c_hi, f_lo, f_hi, n, NULL, q, no_fire_l, no_fire_r, work, y_l, y_r);
-}
-
 int smfc_tr_reduce_ordered_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
                              const smfc_q *f_lo, const smfc_q *f_hi, size_t n,
                              const unsigned short *order, smfc_q q, smfc_q no_fire_l,
                              smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l, smfc_q *y_r)
 {
-    return reduce(m, c_lo, c_hi, f_lo, f_hi, n, order, q, no_fire_l, no_fire_r, work, y_l, y_r);
+    if (order == NULL || (unsigned)m > (unsigned)SMFC_TR_EIASC) {
+        return smfc_tr_reduce_q(m, c_lo, c_hi, f_lo, f_hi, n, q, no_fire_l, no_fire_r, work, y_l,
+                                y_r);
+    }
+    return reduce_given(m, c_lo, c_hi, f_lo, f_hi, n, order, no_fire_l, no_fire_r, work, y_l,
+                        y_r);
 }

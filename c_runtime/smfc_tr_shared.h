@@ -2,9 +2,9 @@
  * smfc_tr_shared.h -- the parts of the type reducers that are the same in both arithmetics:
  * the dispatch of the four sorting methods (KM, EKM, IASC, EIASC) on one sorted end, and the
  * extent of the fired consequents (Wu-Mendel), and the sorting methods on ends whose order was
- * decided at generation (constant consequents: no sort in the step). Private to smfc_tr.c and smfc_tr_q.c: each
- * defines SMFC_TR_VALUE (its number type) and SMFC_TR_SLOT (its slot type) and the four static
- * *_sorted functions, then includes this file once.
+ * decided at generation (constant consequents: no sort in the step, no check of them). Private to smfc_tr.c and smfc_tr_q.c: each
+ * defines SMFC_TR_VALUE (its number type) and SMFC_TR_SLOT (its slot type), the four static
+ * *_sorted functions, wm_left and check_firings, then includes this file once.
  */
 #if !defined(SMFC_TR_VALUE) || !defined(SMFC_TR_SLOT)
 #error "define SMFC_TR_VALUE and SMFC_TR_SLOT before including smfc_tr_shared.h"
@@ -19,6 +19,8 @@ static SMFC_TR_VALUE eiasc_sorted(const SMFC_TR_SLOT *r, size_t n);
 static void wm_left(const SMFC_TR_VALUE *c, int neg, const SMFC_TR_VALUE *f_lo,
                     const SMFC_TR_VALUE *f_hi, size_t n, SMFC_TR_VALUE *lower,
                     SMFC_TR_VALUE *upper);
+/* and the firings' part of the input check: OK, NO_FIRE or INVALID for f_lo, f_hi, n alone */
+static int check_firings(const SMFC_TR_VALUE *f_lo, const SMFC_TR_VALUE *f_hi, size_t n);
 
 /* km, ekm, iasc or eiasc on one sorted end of valid inputs (right: the -c_hi end; EKM starts
  * there from its own k0, (3.36-3.42)) */
@@ -108,6 +110,32 @@ static void ordered_sides(smfc_tr_method m, const SMFC_TR_VALUE *c_lo, const SMF
     load_ordered(c_hi, 1, f_lo, f_hi, order + n, n, work);
     *y_r = -on_sorted(m, work, n, 1);
     *y_l = yl;
+}
+
+/* smfc_tr_reduce_ordered_*: km, ekm, iasc or eiasc (m) with the two orders given, on constant
+ * consequents the generator validated (smfc_fmi/backends/base.py consequent_order): only the
+ * firings are checked in the step; on anything but OK the no_fire values */
+static int reduce_given(smfc_tr_method m, const SMFC_TR_VALUE *c_lo, const SMFC_TR_VALUE *c_hi,
+                        const SMFC_TR_VALUE *f_lo, const SMFC_TR_VALUE *f_hi, size_t n,
+                        const unsigned short *order, SMFC_TR_VALUE no_fire_l,
+                        SMFC_TR_VALUE no_fire_r, SMFC_TR_SLOT *work, SMFC_TR_VALUE *y_l,
+                        SMFC_TR_VALUE *y_r)
+{
+    int rc;
+    if (y_l == NULL || y_r == NULL) {
+        return SMFC_TR_INVALID;
+    }
+    rc = check_firings(f_lo, f_hi, n);
+    if (rc == SMFC_TR_OK && (c_lo == NULL || c_hi == NULL || work == NULL)) {
+        rc = SMFC_TR_INVALID;
+    }
+    if (rc != SMFC_TR_OK) {
+        *y_l = no_fire_l;
+        *y_r = no_fire_r;
+        return rc;
+    }
+    ordered_sides(m, c_lo, c_hi, f_lo, f_hi, order, n, work, y_l, y_r);
+    return SMFC_TR_OK;
 }
 
 #undef SMFC_TR_VALUE
