@@ -402,9 +402,9 @@ static void wm_left(const smfc_q *c, int neg, const smfc_q *f_lo, const smfc_q *
 
 /* OK, NO_FIRE or INVALID for the inputs (see the header); cons 0: the firings' part alone
  * (c_lo, c_hi unread), for the ordered path, whose constant consequents the generator
- * validated (smfc_fmi/backends/base.py consequent_order) */
-SMFC_BODY int check_inputs(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
-                           const smfc_q *f_hi, size_t n, int cons)
+ * validated (smfc_fmi/backends/base.py consequent_order); one copy for both (flash) */
+static int check_inputs(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
+                        const smfc_q *f_hi, size_t n, int cons)
 {
     size_t i;
     int ok = 1, fired = 0;
@@ -544,10 +544,11 @@ int smfc_tr_reduce_ordered_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q 
                              const unsigned short *order, smfc_q q, smfc_q no_fire_l,
                              smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l, smfc_q *y_r)
 {
-    if (order == NULL || (unsigned)m > (unsigned)SMFC_TR_EIASC) {
+    if (order == NULL || (unsigned)m > (unsigned)SMFC_TR_SORTFREE) {
         return smfc_tr_reduce_q(m, c_lo, c_hi, f_lo, f_hi, n, q, no_fire_l, no_fire_r, work, y_l,
                                 y_r);
     }
-    return reduce_given(m, c_lo, c_hi, f_lo, f_hi, n, order, no_fire_l, no_fire_r, work, y_l,
-                        y_r);
+    /* the exact methods give the same raw value (smfc_tr_q.h): sortfree runs EIASC here */
+    return reduce_given(m == SMFC_TR_SORTFREE ? SMFC_TR_EIASC : m, c_lo, c_hi, f_lo, f_hi, n,
+                        order, no_fire_l, no_fire_r, work, y_l, y_r);
 }

@@ -65,7 +65,8 @@ int smfc_tr_reduce_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
 
 /* smfc_tr_reduce_q with the orders of the two ends decided at generation (smfc_tr.h:
  * smfc_tr_reduce_ordered_f; the orders of the Q values; the caller guarantees c_lo <= c_hi
- * and max|c| n < 2^31, which only the firings' check then skips) */
+ * and max|c| n < 2^31, which only the firings' check then skips; sortfree takes the orders
+ * too and runs the ordered EIASC, whose raw result is the same: see above) */
 int smfc_tr_reduce_ordered_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
                              const smfc_q *f_lo, const smfc_q *f_hi, size_t n,
                              const unsigned short *order, smfc_q q, smfc_q no_fire_l,

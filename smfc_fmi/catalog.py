@@ -700,6 +700,9 @@ REDUCERS: Mapping[str, Enumerated] = {r.name: r for r in (
 #: the reducers that sort both ends by the consequents (the order of constant consequents is
 #: decided at generation: smfc_tr_reduce_ordered_f / _q)
 SORTING_REDUCERS = frozenset({"km", "ekm", "iasc", "eiasc"})
+#: the reducers that are exact in fixed point: all give the same raw value there (smfc_tr_q.h), so
+#: with constant consequents a fixed-point sortfree runs the ordered EIASC (smfc_tr_reduce_ordered_q)
+FIXED_EXACT_REDUCERS = SORTING_REDUCERS | {"sortfree"}
 
 
 #: return codes of the type reducers (c_runtime/smfc_tr.h, smfc_tr_q.h)

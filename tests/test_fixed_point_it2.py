@@ -66,7 +66,8 @@ _CDEF = (cffi_build.fix_cdef(()) + """
 typedef smfc_mf_q smfc_it2_mf_q;
 typedef struct { smfc_q x; smfc_q f_lo; smfc_q f_hi; uint32_t lam; } smfc_tr_slot_q;
 """ + cffi_build.prototypes("smfc_fzx_q.h", ["smfc_it2_mf_eval_q", "smfc_normalise_q"])
-         + cffi_build.prototypes("smfc_tr_q.h", ["smfc_tr_reduce_q", "smfc_tr_wm_bounds_q"]))
+         + cffi_build.prototypes("smfc_tr_q.h", ["smfc_tr_reduce_q", "smfc_tr_reduce_ordered_q",
+                                                        "smfc_tr_wm_bounds_q"]))
 _FILES = ("smfc_runtime.h", "smfc_enums.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h",
           "smfc_fuzzy_q.c", "smfc_tr_q.h", "smfc_tr_shared.h", "smfc_tr_q.c", "smfc_fzx_q.h", "smfc_fzx_q.c")
 
@@ -335,6 +336,30 @@ def test_reducers_lsb_vs_float64_and_exact_methods_agree(rt) -> None:
         assert len(exact) == 1, (trial, exact)
     for m in METHODS:
         assert worst[m] <= TR_LSB[m] + 1e-3, (m, worst[m])
+
+
+def test_ordered_reduction_is_the_sorted_one_bit_for_bit(rt) -> None:
+    """With the orders given (consequent_order's, as the generator emits them), every exact
+    method -- sortfree too, which then runs the ordered EIASC -- returns the raw y_l, y_r of
+    its sorted run, and the firings are still checked (no_fire and invalid)."""
+    rng = random.Random(5)
+    work = rt.ffi.new("smfc_tr_slot_q[]", 40)
+    yl, yr = rt.ffi.new("smfc_q *"), rt.ffi.new("smfc_q *")
+    for trial in range(300):
+        n = rng.choice([1, 2, 5, 25, 40])
+        cl, ch, fl, fh = _case(n, 20, rng, tiny=trial % 3 == 0)
+        order = sorted(range(n), key=lambda r: (cl[r], r)) + sorted(range(n), key=lambda r: (-ch[r], r))
+        o = rt.ffi.new("unsigned short[]", order)
+        for m in ("km", "ekm", "iasc", "eiasc", "sortfree"):
+            method = getattr(rt.lib, f"SMFC_TR_{m.upper()}")
+            rc = rt.lib.smfc_tr_reduce_ordered_q(method, cl, ch, fl, fh, n, o, 0, 7, -7, work, yl, yr)
+            assert (rc, yl[0], yr[0]) == _reduce(rt, m, cl, ch, fl, fh), (trial, m)
+    o = rt.ffi.new("unsigned short[]", [0, 1, 1, 0])
+    for fl, fh, want in (([0, 0], [0, 0], 1), ([2, 1], [1, 1], -1), ([-1, 1], [1, 1], -1),
+                         ([1, 1], [(1 << 30) + 1, 1], -1)):
+        rc = rt.lib.smfc_tr_reduce_ordered_q(rt.lib.SMFC_TR_SORTFREE, [1, 2], [1, 2], fl, fh, 2, o,
+                                             0, 7, -7, work, yl, yr)
+        assert (rc, yl[0], yr[0]) == (want, 7, -7), (fl, fh)
 
 
 def test_wm_bounds_lsb(rt) -> None:

@@ -131,3 +131,24 @@ def test_straight_line_steps_equal_the_reference_bit_for_bit(tmp_path):
         yr, fr = ref.step(list(row))
         assert ([float(v).hex() for v in yc], int(fc)) == ([float(v).hex() for v in yr], fr), row
     assert np.ptp(y, axis=0).min() > 0.05
+
+
+def test_consequent_order_only_for_consequents_the_step_need_not_check() -> None:
+    """The ordered reducers check only the firings, so the orders are emitted only for
+    consequents that pass the reducers' check (finite, c_lo <= c_hi, max|c| n < bound), and
+    sortfree takes them only where it is told (fixed point: catalog.FIXED_EXACT_REDUCERS)."""
+    fs = _plan("spec_valid").fuzzy_systems[0]
+    lo, hi, n = list(fs.c_lo), list(fs.c_hi), fs.n_rules
+    assert base.consequent_order(fs, lo, hi) is not None
+    assert base.consequent_order(fs, lo, hi, n * 1.0) is None  # max|c| = 1
+    assert base.consequent_order(fs, lo, hi, n * 1.0 + 1e-9) is not None
+    assert base.consequent_order(fs, [hi[0] + 0.5, *lo[1:]], hi) is None  # c_lo > c_hi
+    assert base.consequent_order(fs, [float("nan"), *lo[1:]], hi) is None
+    c = sf.Controller("spec_sfq", 0.01)
+    c.output("y", c.signal("y", EX.switching_system("sortfree")(c.input("a"), c.input("b"))))
+    sfree = c.lower().fuzzy_systems[0]
+    assert base.consequent_order(sfree, sfree.c_lo, sfree.c_hi) is None
+    assert base.consequent_order(sfree, sfree.c_lo, sfree.c_hi,
+                                 reducers=catalog.FIXED_EXACT_REDUCERS) is not None
+    assert "smfc_it2o_eval_q(&spec_sfq_fz_sys, spec_sfq_fz_order, fz_in" in \
+        render_controller(c.lower(), "q16.16")["spec_sfq.c"]

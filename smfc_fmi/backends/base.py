@@ -59,16 +59,18 @@ MAX_ORDERED_RULES = 65535
 
 
 def consequent_order(fs: FuzzySystem, c_lo: Sequence[float], c_hi: Sequence[float],
-                     bound: float = math.inf) -> list[str] | None:
+                     bound: float = math.inf,
+                     reducers: frozenset[str] = catalog.SORTING_REDUCERS) -> list[str] | None:
     """Initialiser lines of the two consequent orders a sorting reducer would sort an IT2
     system's constant consequents into (``c_lo``, ``c_hi``: the values as the backend stores
     them): the rules by ascending c_lo, then by ascending -c_hi, ties in rule order, as the
     runtime's sorts order the pairs (x, rule). The ordered reducer checks only the firings in
     the step, so the consequents are validated here: finite, c_lo <= c_hi and max|c| n below
-    ``bound`` (the fixed-point reducer's limit). None when the step sorts (another reducer, rule
+    ``bound`` (the fixed-point reducer's limit). ``reducers``: those that take the orders
+    (fixed point: sortfree too, catalog.FIXED_EXACT_REDUCERS). None when the step sorts (another reducer, rule
     semantics of c_runtime/smfc_mam*, too many rules, consequents the step's check refuses)."""
     n = len(c_lo)
-    if (not fs.it2 or fs.mamdani or fs.extended_rules or fs.reducer not in catalog.SORTING_REDUCERS
+    if (not fs.it2 or fs.mamdani or fs.extended_rules or fs.reducer not in reducers
             or n > MAX_ORDERED_RULES):
         return None
     if not all(math.isfinite(lo) and math.isfinite(hi) and lo <= hi for lo, hi in zip(c_lo, c_hi)):

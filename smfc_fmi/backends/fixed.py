@@ -690,7 +690,8 @@ class FixedPrinter(Printer):
         elif fs.it2:
             ctx.update(c_lo=[str(c) for c in sq["c_lo"]], c_hi=[str(c) for c in sq["c_hi"]],
                        q=f"{sq['q']} /* q = {fs.q!r} */",
-                       cons_order=consequent_order(fs, sq["c_lo"], sq["c_hi"], IT2_SUM_LIMIT))
+                       cons_order=consequent_order(fs, sq["c_lo"], sq["c_hi"], IT2_SUM_LIMIT,
+                                                   catalog.FIXED_EXACT_REDUCERS))
         else:
             if not sq["order"]:
                 ctx["cons"] = [str(c) for c in sq["cons"]]
