@@ -104,14 +104,12 @@ static void ordered_sides(smfc_tr_method m, const SMFC_TR_VALUE *c_lo, const SMF
                           const unsigned short *order, size_t n, SMFC_TR_SLOT *work,
                           SMFC_TR_VALUE *y_l, SMFC_TR_VALUE *y_r)
 {
-    SMFC_TR_VALUE y[2];
-    int right;
-    for (right = 0; right < 2; right++) { /* one copy of the loading code for both ends */
-        load_ordered(right ? c_hi : c_lo, right, f_lo, f_hi, order + (size_t)right * n, n, work);
-        y[right] = on_sorted(m, work, n, right);
-    }
-    *y_l = y[0];
-    *y_r = -y[1];
+    SMFC_TR_VALUE yl;
+    load_ordered(c_lo, 0, f_lo, f_hi, order, n, work);
+    yl = on_sorted(m, work, n, 0);
+    load_ordered(c_hi, 1, f_lo, f_hi, order + n, n, work);
+    *y_r = -on_sorted(m, work, n, 1);
+    *y_l = yl;
 }
 
 /* smfc_tr_reduce_ordered_*: km, ekm, iasc or eiasc (m) with the two orders given, on constant
