@@ -24,6 +24,7 @@ import math
 
 import smfc_fmi as sf
 from smfc_fmi.describe.experiment import Experiment, Plant, Run
+from smfc_fmi.describe.references import sinusoid
 
 T = 1e-3
 STOP = 12.6  # two periods of theta_d (2 pi s each)
@@ -79,11 +80,7 @@ def controller(it2: bool = False) -> sf.Controller:
     return c
 
 
-REFERENCES = {
-    "theta_d": lambda t: 0.15 + 0.35 * math.sin(t),
-    "dtheta_d": lambda t: 0.35 * math.cos(t),
-    "ddtheta_d": lambda t: -0.35 * math.sin(t),
-}
+REFERENCES = sinusoid("theta_d", amplitude=0.35, offset=0.15)  # 0.15 + 0.35 sin t, derivatives
 PLANT = Plant("pendulum", {"m": 1.0, "l": 1.0, "g": 9.8, "theta0": 0.0, "dtheta0": 0.2})
 
 
