@@ -254,3 +254,41 @@ def first_order_tie(fs: Any, u: Any) -> bool:
         if any(abs(x - mean) < 1e-9 for x in c):
             return True
     return False
+
+
+def lockstep(controller: Any, plan: Any, inputs: list) -> list:
+    """``((outputs, flags), (reference outputs, flags))`` per step of a compiled controller
+    (reset first) and the float64 reference of ``plan`` fed the same inputs."""
+    from smfc_fmi.reference import ReferenceController
+    controller.reset()
+    ref = ReferenceController(plan)
+    return [(controller.step(u), ref.step(u)) for u in inputs]
+
+
+def float32_worst_relative(controller: Any, plan: Any, inputs: list) -> float:
+    """The worst |y - y_ref| / max(1, |y_ref|) of a float32 build over ``inputs`` (rounded to
+    float32 first, so that only the arithmetic differs); every step's flags equal the reference's."""
+    import numpy as np
+    ins = [[float(np.float32(v)) for v in u] for u in inputs]
+    worst = 0.0
+    for (y, f), (yr, fr) in lockstep(controller, plan, ins):
+        assert f == fr
+        worst = max(worst, *(abs(a - b) / max(1.0, abs(b)) for a, b in zip(y, yr)))
+    return worst
+
+
+def asan_child(code: str) -> str:
+    """Run Python ``code`` in a child with the compiler's ASan runtime preloaded (for the
+    -fsanitize=undefined,address builds); its last line of stdout. Skips without libasan."""
+    from smfc_fmi.build.cc import find_cc
+    cc = find_cc()
+    asan = subprocess.run([cc, "-print-file-name=libasan.so"], capture_output=True,
+                          text=True).stdout.strip()
+    if not os.path.isabs(asan):
+        pytest.skip(f"{cc} has no libasan.so")
+    env = {**os.environ, "LD_PRELOAD": asan, "ASAN_OPTIONS": "detect_leaks=0",
+           "PYTHONPATH": str(ROOT)}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=env, cwd=ROOT, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return proc.stdout.splitlines()[-1]

@@ -14,7 +14,7 @@ import re
 
 import numpy as np
 import pytest
-from conftest import ROOT, load_example
+from conftest import ROOT, float32_worst_relative, load_example, lockstep
 
 import smfc_fmi as sf
 from smfc_fmi import DescriptionError
@@ -164,9 +164,7 @@ def builds(tmp_path_factory: pytest.TempPathFactory) -> dict:
 
 
 def _lockstep(c, ins):
-    c.reset()
-    ref = ReferenceController(PLAN)
-    return [(c.step(u), ref.step(u)) for u in ins]
+    return lockstep(c, PLAN, ins)
 
 
 @pytest.mark.c
@@ -181,11 +179,7 @@ def test_float64_bit_identical(builds) -> None:
 
 @pytest.mark.c
 def test_float32_within_stated_bound(builds) -> None:
-    ins = [[float(np.float32(v)) for v in u] for u in _inputs(STEPS)]
-    worst = 0.0
-    for (y, f), (yr, fr) in _lockstep(builds["float32"], ins):
-        assert f == fr
-        worst = max(worst, *(abs(a - b) / max(1.0, abs(b)) for a, b in zip(y, yr)))
+    worst = float32_worst_relative(builds["float32"], PLAN, _inputs(STEPS))
     assert 0.0 < worst <= F32_REL, worst
 
 

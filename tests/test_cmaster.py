@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import shutil
 import subprocess
 import sys
@@ -17,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import EXAMPLES, ROOT, load_example
+from conftest import EXAMPLES, ROOT, asan_child, load_example
 
-from smfc_fmi.build.cc import compile_objects, find_cc
+from smfc_fmi.build.cc import compile_objects
 from smfc_fmi.build.cosim_build import build_cosim, cosim_dir
 from smfc_fmi.build.fmu import controller_fmu, fmi_headers_dir, plant_fmu
 from smfc_fmi.describe.experiment import Run
@@ -235,18 +234,8 @@ def test_master_is_clean_under_address_and_undefined_sanitizers() -> None:
     """The master built with -fsanitize=undefined,address (no recovery) in a Python with the
     ASan runtime preloaded: the OK run gives the unsanitized trajectory's bytes, the failing
     runs their errors."""
-    cc = find_cc()
-    asan = subprocess.run([cc, "-print-file-name=libasan.so"], capture_output=True,
-                          text=True).stdout.strip()
-    if not os.path.isabs(asan):
-        pytest.skip(f"{cc} has no libasan.so")
-    env = {**os.environ, "LD_PRELOAD": asan, "ASAN_OPTIONS": "detect_leaks=0",
-           "PYTHONPATH": str(ROOT)}
-    proc = subprocess.run([sys.executable, "-c", _ASAN_CHILD.format(
-        tests=str(ROOT / "tests"), spec=str(MAMDANI))], capture_output=True, text=True,
-        env=env, cwd=ROOT, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    ok, bad_m, bad_g = json.loads(proc.stdout.splitlines()[-1])
+    ok, bad_m, bad_g = json.loads(asan_child(_ASAN_CHILD.format(tests=str(ROOT / "tests"),
+                                                                spec=str(MAMDANI))))
     with CompiledMaster(RUNS["mamdani_pendulum/mamdani"]) as m:
         ref = m.run_overrides([{}, {"plant.m": 0.0}, {"plant.g": 1e308}])
     assert isinstance(ref[0], Trajectory)

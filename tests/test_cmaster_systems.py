@@ -10,7 +10,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import subprocess
 import sys
 from dataclasses import replace
@@ -18,9 +17,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, asan_child
 
-from smfc_fmi.build.cc import find_cc
 from smfc_fmi.describe.system import Channel, Fault, System
 from smfc_fmi.errors import SimulationError
 from smfc_fmi.sim.csystem import CompiledSystemMaster, compilable, run_system_compiled, system_program
@@ -159,18 +157,8 @@ print(json.dumps(_outcomes(load_spec(Path({spec!r})).experiment.runs[0], True)))
 
 
 def test_system_master_is_clean_under_address_and_undefined_sanitizers(two: System) -> None:
-    cc = find_cc()
-    asan = subprocess.run([cc, "-print-file-name=libasan.so"], capture_output=True,
-                          text=True).stdout.strip()
-    if not os.path.isabs(asan):
-        pytest.skip(f"{cc} has no libasan.so")
-    env = {**os.environ, "LD_PRELOAD": asan, "ASAN_OPTIONS": "detect_leaks=0",
-           "PYTHONPATH": str(ROOT)}
-    proc = subprocess.run([sys.executable, "-c", _ASAN_CHILD.format(
-        tests=str(ROOT / "tests"), spec=str(TWO))], capture_output=True, text=True,
-        env=env, cwd=ROOT, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    got, want = json.loads(proc.stdout.splitlines()[-1]), _outcomes(two, False)
+    got = json.loads(asan_child(_ASAN_CHILD.format(tests=str(ROOT / "tests"), spec=str(TWO))))
+    want = _outcomes(two, False)
     assert got == want
     assert want[0].endswith(" None") and want[1].endswith(" non-finite torque2.out at t = 0.3")
     assert "ctrl1: fmi2SetReal returned Error at t = 0.4" in want[2]
