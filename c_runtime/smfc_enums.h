@@ -82,7 +82,7 @@ typedef enum {
 
 /* status flags returned by every <name>_step */
 #define SMFC_FLAG_NO_FIRE 1u   /* a fuzzy system had no firing rule and gave its no_fire value */
-#define SMFC_FLAG_NONFINITE 2u /* an output was NaN or infinite (fixed point: saturated) */
+#define SMFC_FLAG_NONFINITE 2u /* an output was NaN or infinite (fixed point: saturated, or a non-finite input at the double boundary) */
 #define SMFC_FLAG_DOMAIN 4u    /* an operation's argument was outside its domain (log, sqrt, pow) */
 
 #ifdef __cplusplus

@@ -714,7 +714,8 @@ TR_RESULTS: tuple[tuple[str, int, str], ...] = (
 #: status flags returned by every generated step (bit values)
 FLAGS: tuple[tuple[str, int, str], ...] = (
     ("NO_FIRE", 1, "a fuzzy system had no firing rule and gave its no_fire value"),
-    ("NONFINITE", 2, "an output was NaN or infinite (fixed point: saturated)"),
+    ("NONFINITE", 2, "an output was NaN or infinite (fixed point: saturated, or a "
+                    "non-finite input at the double boundary)"),
     ("DOMAIN", 4, "an operation's argument was outside its domain (log, sqrt, pow)"),
 )
 FLAG_NO_FIRE = FLAGS[0][1]

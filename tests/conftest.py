@@ -9,6 +9,7 @@ import functools
 import importlib
 import importlib.util
 import json
+import math
 import os
 import pkgutil
 import re
@@ -292,3 +293,9 @@ def asan_child(code: str) -> str:
                           env=env, cwd=ROOT, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return proc.stdout.splitlines()[-1]
+
+
+def boundary_flag(inputs: Any) -> int:
+    """The flag a q16.16 host step adds for ``inputs``: FLAG_NONFINITE when one is NaN or inf
+    (it enters as its saturated Q value, NaN as 0), else 0."""
+    return 0 if all(math.isfinite(v) for v in inputs) else 2

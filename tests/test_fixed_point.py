@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import compile_q16_with_gcc_and_clang, load_example
+from conftest import boundary_flag, compile_q16_with_gcc_and_clang, load_example
 
 import smfc_fmi as sf
 from smfc_fmi.backends.fixed import formats, fuzzy_system, q_raw
@@ -410,7 +410,8 @@ def test_bell_controller_in_fixed_point(build_root: Path, tmp_path: Path) -> Non
     assert worst <= 1.0, worst
     for far in ([1e9, -1e9], [math.inf, 3.0], [-50.0, 50.0]):  # beyond the ranges: saturate
         lim = [QMAX / 2.0 ** rep["inputs"][n]["frac"] for n in ("x", "v")]
-        assert c.step(far) == c.step([max(-m, min(v, m)) for v, m in zip(far, lim)])
+        (y, f), (y_lim, f_lim) = c.step(far), c.step([max(-m, min(v, m)) for v, m in zip(far, lim)])
+        assert y == y_lim and f == f_lim | boundary_flag(far)
     compile_q16_with_gcc_and_clang(plan, tmp_path)
 
 
@@ -434,7 +435,7 @@ def test_no_fire_far_out_in_fixed_point(build_root: Path) -> None:
     assert f == 0 and fr == 0 and abs(y - yr) < 1e-6
     for x in (1.2, 1.5, -1.2, 40.0, 1e9, -math.inf):
         (y, ), f = c.step([x])
-        assert f == FLAG_NO_FIRE and y == 0.25, x
+        assert f == FLAG_NO_FIRE | boundary_flag([x]) and y == 0.25, x
     (yr, ), fr = ref.step([1.2])
     assert fr == 0 and yr == pytest.approx(1.0)  # float64: exp(-24.5) still fires
 
@@ -548,7 +549,7 @@ def test_sanitized_replay_at_and_beyond_the_ranges(tmp_path: Path) -> None:
         clipped = [[0.0 if math.isnan(v) else max(-m, min(v, m)) for v, m in zip(r, lim)]
                    for r in rows]
         outs2, flags2, _ = replay(exe, clipped, env=env)
-        assert outs2 == outs and flags2 == flags
+        assert outs2 == outs and [f | boundary_flag(r) for f, r in zip(flags2, rows)] == flags
     plan = _bell_plan()
     exe = build_executable(plan, "q16.16", tmp_path / "bell", cc="gcc", sanitize=True)
     rows = [[RNG.choice(extreme) if RNG.random() < 0.5 else RNG.uniform(-2.5, 2.5)

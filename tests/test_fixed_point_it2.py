@@ -18,7 +18,7 @@ import shutil
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, compile_q16_with_gcc_and_clang, first_order_tie, load_example
+from conftest import ROOT, boundary_flag, compile_q16_with_gcc_and_clang, first_order_tie, load_example
 
 import smfc_fmi as sf
 from smfc_fmi import DescriptionError
@@ -29,7 +29,7 @@ from smfc_fmi.build.cffi_build import build_controller, build_executable, replay
 from smfc_fmi.codegen import render_controller, write_controller
 from smfc_fmi.fuzzy import METHODS, type_reduce, wm_bounds
 from smfc_fmi.paths import runtime_dir
-from smfc_fmi.plan import FLAG_NO_FIRE
+from smfc_fmi.plan import FLAG_NO_FIRE, FLAG_NONFINITE
 from smfc_fmi.reference import ReferenceController
 from smfc_fmi.reference.fuzzy import IT2System, it2_mf_eval
 
@@ -236,7 +236,8 @@ def test_elliptic_controller_in_fixed_point(root: Path, tmp_path: Path) -> None:
     assert worst <= 1.0, worst
     lim = [QMAX / 2.0 ** rep["inputs"][n]["frac"] for n in ("x", "v")]
     for far in ([1e9, -1e9], [math.inf, 3.0], [-50.0, 50.0]):
-        assert c.step(far) == c.step([max(-m, min(v, m)) for v, m in zip(far, lim)])
+        (y, f), (y_lim, f_lim) = c.step(far), c.step([max(-m, min(v, m)) for v, m in zip(far, lim)])
+        assert y == y_lim and f == f_lim | boundary_flag(far)
     compile_q16_with_gcc_and_clang(plan, tmp_path)
 
 
@@ -465,12 +466,14 @@ def test_far_tails_and_beyond_the_ranges(root: Path) -> None:
     lim = QMAX / 2.0 ** rep["inputs"]["a"]["frac"]
     at_lim = c.step([lim, -lim])
     for far in ([1e9, -1e9], [math.inf, -math.inf], [50.0, -50.0]):
-        assert c.step(far) == at_lim, far
+        y, f = c.step(far)
+        assert y == at_lim[0] and f == at_lim[1] | boundary_flag(far)
     assert at_lim[1] & FLAG_NO_FIRE and all(v == 0.0 for v in at_lim[0])
     (y, f), (yr, fr) = c.step([3.5, 3.5]), ref.step([3.5, 3.5])
     assert f & FLAG_NO_FIRE and all(v == 0.0 for v in y)
     assert fr == 0 and yr[0] < 0  # float64 still fires: rule (PB, PB) -> NB
-    assert c.step([math.nan, 0.0]) == c.step([0.0, 0.0])  # NaN enters as 0 (host boundary)
+    (y_nan, f_nan), (y_0, f_0) = c.step([math.nan, 0.0]), c.step([0.0, 0.0])
+    assert y_nan == y_0 and f_nan == f_0 | FLAG_NONFINITE  # NaN enters as 0, flagged (boundary)
 
 
 def _extras_plan():

@@ -76,7 +76,8 @@ def test_soak_a_million_steps(key: str) -> None:
 @pytest.mark.parametrize("numeric", ["float64", "float32", "q16.16"])
 def test_non_finite_input_in_c_and_reference(numeric: str) -> None:
     """What the soak checks: in float a NaN or inf input reaching the law keeps the state and
-    flags the step, in C as in the reference; q16.16 reads it as its Q value (NaN as 0)."""
+    flags the step, in C as in the reference; q16.16 reads it as its Q value (NaN as 0) and
+    flags the step at the double boundary."""
     plan = PLANS[next(k for k in PLANS if k.startswith("pendulum_adaptive_gain/"))]
     c, ref = build_controller(plan, numeric), ReferenceController(plan)
     good = [0.3, -1.0, 0.0, 0.0, 0.0]
@@ -99,7 +100,8 @@ def test_non_finite_input_in_c_and_reference(numeric: str) -> None:
         c.reset()
         as_zero = c.step([good[0], 0.0, *good[2:]])
         c.reset()
-        assert c.step([good[0], math.nan, *good[2:]]) == as_zero
+        y, f = c.step([good[0], math.nan, *good[2:]])
+        assert y == as_zero[0] and f == as_zero[1] | sf.FLAG_NONFINITE  # NaN enters as 0, flagged
 
 
 def _nan_law_plan() -> Plan:

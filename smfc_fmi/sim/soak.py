@@ -8,10 +8,9 @@ semantics" in the README, for every numeric):
 
 * every state is finite and inside its declared [min, max] at every checkpoint (one LSB of the
   state's format for q16.16, the float rounding of the bound for float32);
-* float64 and float32: a step with a non-finite input has ``FLAG_NONFINITE`` or ``FLAG_DOMAIN``
-  set (the fault is never silently turned into a finite output with clean flags); q16.16 reads
-  a non-finite input as its saturated Q value (NaN as 0) at the double boundary, flags 0, so
-  there only the states and outputs are checked;
+* a step with a non-finite input has ``FLAG_NONFINITE`` or ``FLAG_DOMAIN`` set (the fault is
+  never silently turned into a finite output with clean flags); q16.16 reads a non-finite input
+  as its saturated Q value (NaN as 0) at the double boundary and sets ``FLAG_NONFINITE`` there;
 * a step with a non-finite output has ``FLAG_NONFINITE`` set.
 """
 
@@ -167,11 +166,8 @@ def _check_states(rep: SoakReport, plan: Plan, values: Sequence[float], tol: Seq
                                   f"[{q.min!r}, {q.max!r}]")
 
 
-def _check_steps(rep: SoakReport, f: Faults, lo: int, y: np.ndarray, flags: np.ndarray,
-                 fixed: bool) -> None:
-    # q16.16 reads a non-finite input as its Q value at the double boundary (NaN -> 0, +-inf ->
-    # saturated, as tests/test_fixed_point.py fixes it): no flag is promised there
-    bad_in = f.nonfinite[lo:lo + len(y)] & (not fixed)
+def _check_steps(rep: SoakReport, f: Faults, lo: int, y: np.ndarray, flags: np.ndarray) -> None:
+    bad_in = f.nonfinite[lo:lo + len(y)]
     silent = bad_in & ((flags & (FLAG_NONFINITE | FLAG_DOMAIN)) == 0)
     bad_out = ~np.all(np.isfinite(y), axis=1) if y.shape[1] else np.zeros(len(y), dtype=bool)
     unflagged = bad_out & ((flags & FLAG_NONFINITE) == 0)
@@ -201,7 +197,7 @@ def soak(plan: Plan, steps: int = 1_000_000, seed: int = 0, numeric: str = "floa
     _check_states(rep, plan, ctrl.states, tol, 0)
     for lo in range(0, steps, max(chunk, 1)):
         y, flags = ctrl.step_batch(f.inputs[lo:lo + chunk])
-        _check_steps(rep, f, lo, y, flags, ctrl.fixed)
+        _check_steps(rep, f, lo, y, flags)
         _check_states(rep, plan, ctrl.states, tol, lo + len(y))
         rep.checkpoints += 1
     return rep
