@@ -1,6 +1,7 @@
 """The description layer: validated, immutable building blocks of a controller."""
 
 from .adaptive import adaptive_gain, parameter_estimates
+from .automaton import automaton_smc
 from .controller import Controller
 from .expr import (
     abs_,
@@ -76,7 +77,7 @@ __all__ = [
     "linear_surface", "switching", "sinusoid", "integral_surface", "surface_coefficients",
     "parameter_estimates",
     "backward_difference", "fuzzy_boundary_layer", "fuzzy_sign", "fuzzy_sign_ed",
-    "incremental_fuzzy_smc", "table_4_4_system",
+    "incremental_fuzzy_smc", "table_4_4_system", "automaton_smc",
     "abs_", "clip", "cos", "exp", "maximum", "minimum", "sat", "sign", "sin", "sqrt", "tanh",
     "atan2", "eq", "floor", "ge", "gt", "le", "log", "lt", "ne", "pow", "power", "quantise",
     "round_", "spow", "where",
