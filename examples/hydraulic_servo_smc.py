@@ -25,7 +25,9 @@ rad/s^3, T = 50 us, 2 s, reaching boundary 25 rad/s^3 (1 % of |s(0)|); the sqrt 
 at Ps - x2 >= 1 Pa. The sample time is short because the feedback cancels the servo's fast
 poles (about -520 /s and -100 /s): with u held over a sample the chain is exact only to O(T),
 and the reaching time is late by 0.4 % (K) and 3.4 % (2 K) at 50 us, by 1.8 % and 7.6 % at
-0.1 ms (measured).
+0.1 ms (measured). Numerics: float64 and float32 (within 2.2e-3 of float64 relative); the
+q16.16 SIL that ``smfc run`` adds is meaningless here (pressures in Pa and valve openings in
+metres do not fit Q16.16: the backend warns and saturates).
 """
 
 from __future__ import annotations

@@ -638,6 +638,16 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("boundary_layer_phi", _c(lambda c, x: sf.fuzzy_boundary_layer(
             c, x, x, x, s_scale=1.0, chatter_scale=1.0, rate=1.0, u_bounds=(-1.0, 1.0))),
          r"^fuzzy_boundary_layer\.phi$"),
+        # describe/automaton.py
+        ("automaton_gain", _c(lambda c, x: sf.automaton_smc(
+            c, "ua", x, x, gain=0.0, gain_min=0.0, s_bounds=(-1, 1), e_bounds=(-1, 1))),
+         r"^automaton_smc\.gain$"),
+        ("automaton_gain_min", _c(lambda c, x: sf.automaton_smc(
+            c, "ua", x, x, gain=1.0, gain_min=2.0, s_bounds=(-1, 1), e_bounds=(-1, 1))),
+         r"^automaton_smc\.gain_min$"),
+        ("automaton_direction", _c(lambda c, x: sf.automaton_smc(
+            c, "ua", x, x, gain=1.0, gain_min=0.5, direction=0.0, s_bounds=(-1, 1),
+            e_bounds=(-1, 1))), r"^automaton_smc\.direction$"),
         # describe/controller.py, lower.py
         ("name_reused", _c(lambda c, x: c.parameter("x", 1.0)), r"^parameter\.name$"),
         ("input_start", _c(lambda c, x: c.input("y", start=2.0, range=(0.0, 1.0))), r"^input\[y\]\.start$"),

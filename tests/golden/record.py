@@ -3,6 +3,7 @@
     python tests/golden/record.py            # (re)write tests/golden/digests.json
     python tests/golden/record.py --check    # recompute and compare, write nothing
     python tests/golden/record.py --no-target --out /tmp/d.json
+    python tests/golden/record.py --only-new  # record the keys --out lacks, keep the others
 
 ``tests/test_golden.py`` imports this module and recomputes every entry with the current code.
 Re-record only when a change of behaviour is intended, and say so in the commit.
@@ -77,7 +78,8 @@ if str(ROOT) not in sys.path:  # run as a script: import smfc_fmi from this tree
     sys.path.insert(0, str(ROOT))
 
 DIGESTS = Path(__file__).resolve().parent / "digests.json"
-EXAMPLES = ("pendulum_fuzzy_gain.py", "it2_pendulum.py", "mamdani_pendulum.py", "terminal_smc.py")
+EXAMPLES = ("pendulum_fuzzy_gain.py", "it2_pendulum.py", "mamdani_pendulum.py", "terminal_smc.py",
+            "furuta_tune.py", "pendulum_automaton.py")
 #: cycles are counted on the first PROFILE_STEPS steps (tests/test_target.py's count)
 PROFILE_STEPS = 1500
 TARGET_FIELDS = (
@@ -299,6 +301,26 @@ def record_all(with_target: bool = True, log=print) -> dict[str, Any]:
             "sil": sil_entries, "sil_unsupported": skipped, "target": target}
 
 
+def record_new(out: Path, with_target: bool = True, log=print) -> int:
+    """Add the entries ``out`` lacks (SIL keys, target keys, unsupported reasons) and keep every
+    recorded one unchanged: what adding an example to EXAMPLES needs."""
+    check_tree()
+    data = json.loads(out.read_text())
+    ok, skipped = cases()
+    new = [k for k in ok if k not in data["sil"]]
+    for k in new:
+        log(f"SIL    {k}")
+        data["sil"][k] = sil_entry(*ok[k])
+    data["sil_unsupported"] = skipped
+    targets = [k for k in target_cases() if k not in data["target"]] if with_target else []
+    for k in targets:
+        log(f"target {k}")
+        data["target"][k] = target_entry(*ok[k])
+    out.write_text(dumps(data))
+    log(f"wrote {out}: {len(new)} new SIL digests, {len(targets)} new target reports")
+    return 0
+
+
 def dumps(data: dict[str, Any]) -> str:
     return json.dumps(data, indent=2, sort_keys=True) + "\n"
 
@@ -314,7 +336,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-target", action="store_true", help="SIL digests only")
     ap.add_argument("--target-only", action="store_true",
                     help="re-record the target reports, keep the SIL digests of --out")
+    ap.add_argument("--only-new", action="store_true",
+                    help="record only the keys --out does not hold (a new example), keep the rest")
     args = ap.parse_args(argv)
+    if args.only_new:
+        return record_new(args.out, with_target=not args.no_target)
     if args.target_only:
         data = load() if args.out == DIGESTS else json.loads(args.out.read_text())
         data["target"] = {}
