@@ -45,7 +45,7 @@ def controller(name: str, shrink: float) -> Controller:
     e = c.signal("e", theta - th_d, "e = theta - theta_d")
     s = c.signal("s", lam * e + dtheta - dth_d, "s = lam e + de (4.11)")
     u = automaton_smc(c, "u_a", s, e, gain=GAIN, gain_min=GAIN_MIN, shrink=k,
-                      s_bounds=(-100.0, 100.0), e_bounds=(-2 * math.pi, 2 * math.pi))
+                      s_bounds=(-100.0, 100.0), e_bounds=(-7.0, 7.0))
     c.output("u", u, unit="N.m")
     c.output("s", s)
     return c

@@ -9,13 +9,16 @@ from __future__ import annotations
 
 import math
 import subprocess
+import zipfile
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 import pytest
 from conftest import require_tool
+from fmpy import read_model_description
 from scipy.integrate import solve_ivp
+from scipy.linalg import expm, logm
 
 from smfc_fmi.build import fmu as fmub
 from smfc_fmi.build.cc import SANITIZE_FLAGS
@@ -117,8 +120,8 @@ def test_hydraulic_servo_linearisation_and_relative_degree() -> None:
     """The flow map's Jacobian over 1 ms at the 100 rad/s trim is expm(A h) with A from
     table-derived f(x) of plants.md (f1 = -27.59 + 2.653e-5 x2 - 0.03667 x1, f2 = 3.554e11
     x3 sqrt(1.176e4 - 1.176e-3 x2) - 391.8 x2 - 1.845e7 x1, f3 = -100 x3; g3 = 0.008434),
-    and u reaches x1 only through x1''' (relative degree 3): dx1(h)/du = L_g L_f^2 h h^3/6."""
-    from scipy.linalg import expm
+    and u reaches x1 only through x1''' (relative degree 3): dx1(h)/du = L_g L_f^2 h h^3/6;
+    ad_f g of (1.50) from the same Jacobian."""
 
     (x1, x2, x3), u = hs_trim(100.0)
     root = math.sqrt(1.176e4 - 1.176e-3 * x2)
@@ -131,6 +134,15 @@ def test_hydraulic_servo_linearisation_and_relative_degree() -> None:
     want = expm(a * h)
     assert np.max(np.abs(phi_x - want) / np.maximum(np.abs(want), 1e-12)
                   * (np.abs(want) > 1e-9)) < 2e-3  # the rounded table coefficients: 4 digits
+    # ad_f g = -(df/dx) g (g constant) = [0, -3.0e9 sqrt(1.176e4 - 1.176e-3 x2), 0.843] (1.50;
+    # 3.554e11 * 0.008434 = 2.9975e9, which plants.md rounds to 2.98e9), from the FMU's own
+    # Jacobian logm(dPhi/dx) / h (f is affine in x3, so ad_f g does not depend on x3 and
+    # [ad_f g, g] = 0: 1.51, involutive)
+    a_fmu = np.real(logm(phi_x)) / h
+    ad = -a_fmu[:, 2] * b[2]
+    assert abs(ad[0]) < 1e-6 * abs(ad[1])
+    assert ad[1] == pytest.approx(-3.554e11 * 0.008434 * root, rel=2e-3)
+    assert ad[2] == pytest.approx(0.843, rel=1e-3)
     # dPhi/du = (integral of expm(A s) ds over h) B: the corner of one block exponential
     blk = expm(np.block([[a, b[:, None]], [np.zeros((1, 4))]]) * h)[:3, 3]
     assert np.max(np.abs(phi_u - blk) / np.abs(blk)) < 2e-3
@@ -178,7 +190,6 @@ def test_lorenz_volume_contraction_and_linearisation() -> None:
     a3) t) on any trajectory (Liouville): from (1, 1, 1) and from a chaotic point, over 0.1 s,
     within 1e-6; at the origin dPhi/dx = expm(A h), A = [[-a1, a1, 0], [a2, -1, 0],
     [0, 0, -a3]]; the input gain of x1''' is -a1 x1: dx1(h)/du = -a1 x1 h^3/6."""
-    from scipy.linalg import expm
 
     h = 0.1
     for x0 in ((1.0, 1.0, 1.0), (-5.2, 3.1, 30.0)):
@@ -251,8 +262,6 @@ def test_strict_build_gcc_and_clang_and_sanitizers(name: str, tmp_path: Path) ->
     the cached FMU the other tests run), and its FMI 2 sources
     linked with tests/harness/fmu_harness.c under -fsanitize=undefined,address run 2000 steps,
     a non-finite and a huge input: no sanitizer report, Error for the NaN, finite outputs."""
-    import zipfile
-
     fmub.build_plant_fmu(name, tmp_path / "clang", cc=require_tool("clang"), fmi_version=3)
     fmu = fmub.plant_fmu(name)
     with zipfile.ZipFile(fmu) as zf:
@@ -263,8 +272,6 @@ def test_strict_build_gcc_and_clang_and_sanitizers(name: str, tmp_path: Path) ->
     subprocess.run([require_tool("gcc"), "-std=c99", "-g", "-O1", *SANITIZE_FLAGS,
                     "-DHARNESS_FMI=2", f"-I{src}", str(harness),
                     *sorted(str(p) for p in src.glob("*.c")), "-lm", "-o", str(exe)], check=True)
-    from fmpy import read_model_description
-
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     outs = STATES[name][0]
