@@ -21,7 +21,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm, logm
 
 from smfc_fmi.build import fmu as fmub
-from smfc_fmi.build.cc import SANITIZE_FLAGS
+from smfc_fmi.build.cc import SANITIZE_FLAGS, compile_objects
 from smfc_fmi.sim.fmu_component import FmuComponent
 
 pytestmark = pytest.mark.c
@@ -257,16 +257,17 @@ def test_example_1_7_is_unstable_and_matches_solve_ivp() -> None:
 
 # -- the C: strict flags and sanitizers -----------------------------------------------------------
 @pytest.mark.parametrize("name", sorted(STATES))
-def test_strict_build_gcc_and_clang_and_sanitizers(name: str, tmp_path: Path) -> None:
-    """Each plant builds with the strict flags on clang (FMI 3; every build uses them, gcc's is
-    the cached FMU the other tests run), and its FMI 2 sources
+def test_strict_clang_and_sanitizers(name: str, tmp_path: Path) -> None:
+    """Each plant's model.c compiles with the strict flags on clang (every build uses them, gcc's
+    is the cached FMU the other tests run; the FMU core is checked with clang elsewhere), and
+    its FMI 2 sources
     linked with tests/harness/fmu_harness.c under -fsanitize=undefined,address run 2000 steps,
     a non-finite and a huge input: no sanitizer report, Error for the NaN, finite outputs."""
-    fmub.build_plant_fmu(name, tmp_path / "clang", cc=require_tool("clang"), fmi_version=3)
     fmu = fmub.plant_fmu(name)
     with zipfile.ZipFile(fmu) as zf:
         zf.extractall(tmp_path / "x")
     src = tmp_path / "x" / "sources"
+    compile_objects([src / "model.c"], tmp_path / "clang", include=[src], cc=require_tool("clang"))
     exe = tmp_path / "harness"
     harness = Path(__file__).parent / "harness" / "fmu_harness.c"
     subprocess.run([require_tool("gcc"), "-std=c99", "-g", "-O1", *SANITIZE_FLAGS,
