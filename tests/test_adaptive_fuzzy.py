@@ -133,8 +133,9 @@ def test_misuse_raises_description_errors() -> None:
          "other reducers with state consequents are not yet supported"),
         (lambda: sf.FuzzySystem("k", t1.inputs, t1.rules, no_fire=1.0)(e, de, consequents=w9),
          "must be 0 with state consequents"),
-        (lambda: sf.Gaussian(m, 0.4), "antecedent adaptation"),
-        (lambda: sf.IT2GaussianMean(-0.1, 0.1, m), "antecedent adaptation"),
+        # adaptive antecedents (describe.antecedents) cover Gaussian, IT2GaussianMean, Triangle
+        (lambda: sf.Bell(m, 1.0, 0.0), "Gaussian, IT2GaussianMean and Triangle only"),
+        (lambda: sf.IT2GaussianSigma(m, 0.1, 0.2), "Gaussian, IT2GaussianMean and Triangle only"),
     ]
     for make, text in cases:
         with pytest.raises(DescriptionError, match=re.escape(text)):

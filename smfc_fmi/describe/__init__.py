@@ -30,6 +30,7 @@ from .expr import (
     tanh,
     where,
 )
+from .fel import FEL, fel_it2
 from .fuzzy import (
     FuzzySystem,
     IT2FuzzySystem,
@@ -81,4 +82,5 @@ __all__ = [
     "atan2", "eq", "floor", "ge", "gt", "le", "log", "lt", "ne", "pow", "power", "quantise",
     "round_", "spow", "where",
     "Vec", "dot", "matvec", "norm", "sum_", "vector",
+    "FEL", "fel_it2",
 ]

@@ -28,6 +28,7 @@ from .. import catalog
 from ..elements import MAX_ELEMENTS, check_name, cident, element
 from ..errors import DescriptionError
 from ..plan import Plan, Quantity
+from .antecedents import check_bounds
 from .checks import finite, identifier, interval, positive
 from .expr import Expr, ExprLike, FuzzyCall, Ref, _wrap, find_unlowerable
 from .fuzzy import FuzzySystem
@@ -240,6 +241,7 @@ class Controller:
                 raise DescriptionError(field, name, f"refers to an unknown {kinds[kind]} "
                                        f"of controller {self.name}")
         self._collect_fuzzy(field, e)
+        check_bounds(field, e, {q.name: q for q in (*self.inputs, *self.parameters, *self.states)})
         return e
 
     def _collect_fuzzy(self, field: str, e: Expr) -> None:

@@ -19,6 +19,7 @@ import numpy as np
 from .. import catalog, plan
 from ..errors import DescriptionError
 from ..reference.fuzzy import system as reference_system
+from . import antecedents as ante
 from . import fuzzy_adaptive as adaptive
 from .checks import finite, identifier, interval
 from .expr import Expr, ExprLike, FuzzyCall, _wrap
@@ -184,6 +185,9 @@ class FuzzySystem:
         object.__setattr__(self, "rules", [self._text_rule(f"{fs}.rules[{k}]", r)
                                            for k, r in enumerate(self.rules)])
         self._check_rules(fs)
+        #: MF parameters given as expressions: the system is lowered into expressions
+        object.__setattr__(self, "adaptive_antecedents", any(
+            ante.has_expression(mf) for v in self.inputs for mf in v.terms.values()))
 
     def _text_rule(self, fieldname: str, r: Rule | _GridRule | str) -> Rule | _GridRule:
         """A rule given as text, parsed over this system's inputs and output labels."""
@@ -270,7 +274,36 @@ class FuzzySystem:
         if open_rules:
             raise DescriptionError(f"fuzzy_system[{self.name}].rules[{open_rules[0]}].then", None,
                                    "a rule without consequent needs fs(..., consequents=w)")
+        if self.adaptive_antecedents:  # type: ignore[attr-defined]
+            return self._expression_output(self._args(args))
         return self._call("y", args)
+
+    # -- lowered into expressions (describe.antecedents) ----------------------------------------
+    def _args(self, args: tuple[ExprLike, ...]) -> tuple[Expr, ...]:
+        if len(args) != len(self.inputs):
+            raise DescriptionError(f"fuzzy_system[{self.name}](...)", len(args),
+                                   f"expects {len(self.inputs)} arguments")
+        return tuple(_wrap(a, f"fuzzy_system[{self.name}] argument") for a in args)
+
+    def _lowered(self, args: tuple[ExprLike, ...]) -> ante.Lowered:
+        return ante.lower_call(self, self._args(args), it2=False)
+
+    def _expression_output(self, args: tuple[Expr, ...]) -> Expr:
+        """sum_i y_i h_i with the rules' consequents (zero or first order)."""
+        ys: list[object] = []
+        for k, r in enumerate(self.rules):
+            c = self._consequent(f"fuzzy_system[{self.name}].rules[{k}].then", r.then)
+            ys.append(c.c0 + sum(a * x for a, x in zip(c.a, args)) if isinstance(c, Linear) else c)
+        return ante.output(ys, self.firings(*args))
+
+    def grades(self, *args: ExprLike) -> tuple[Vec, ...]:
+        """Per input, the vector of its terms' grades at its argument (declared order), as
+        expressions (describe.antecedents; MF parameters may be states)."""
+        return self._lowered(args).grades_hi
+
+    def strengths(self, *args: ExprLike) -> Vec:
+        """The raw rule firings f_i (t-norm of the grades), as expressions."""
+        return self._lowered(args).f_hi
 
     def _adaptive(self, args: tuple[ExprLike, ...], consequents: object) -> Expr:
         """sum_i w_i h_i with w a vector state (3.20 with state consequents)."""
@@ -279,13 +312,23 @@ class FuzzySystem:
                                   len(self.rules))
         return adaptive.weighted(w, self.firings(*args))
 
-    def firing(self, i: int, *args: ExprLike) -> FuzzyCall:
+    def firing(self, i: int, *args: ExprLike) -> Expr:
         """Normalised firing h_i = f_i / sum(f) (the fuzzy basis function; 0 when none fires)."""
+        if self.adaptive_antecedents:  # type: ignore[attr-defined]
+            return self.firings(*args)[self._rule_index(i)]
         return self._call(f"h{self._rule_index(i)}", args)
 
     def firings(self, *args: ExprLike) -> Vec:
         """The vector of normalised firings xi = (h_0, ..., h_{n-1}) in rule order."""
+        if self.adaptive_antecedents:  # type: ignore[attr-defined]
+            return ante.normalised(self.strengths(*args))
         return Vec([self.firing(i, *args) for i in range(len(self.rules))])
+
+    def _no_plan(self) -> None:
+        if self.adaptive_antecedents:  # type: ignore[attr-defined]
+            raise DescriptionError(f"fuzzy_system[{self.name}]", "adaptive MF parameters",
+                                   "is lowered into expressions (describe.antecedents): it has "
+                                   "no plan entry nor evaluate(); use it in a controller")
 
     def _antecedents(self) -> tuple[tuple[int, ...], ...]:
         """MF index per input and rule: -1 = any, -(i + 2) = NOT MF i (plan.FuzzySystem)."""
@@ -316,6 +359,7 @@ class FuzzySystem:
         extra output: y_l, y_r, h<i>, h_lo<i>, h_hi<i>). This is the float64 reference
         model's evaluation (smfc_fmi.reference.fuzzy) of ``self.lower()``."""
         where = f"fuzzy_system[{self.name}].evaluate"
+        self._no_plan()
         if len(xs) != len(self.inputs):
             raise DescriptionError(where, len(xs), f"expects {len(self.inputs)} arguments")
         spec = self.lower()
@@ -340,6 +384,7 @@ class FuzzySystem:
     def lower(self) -> plan.FuzzySystem:
         """Plan entry: MFs per input as written, rule antecedent indices (-1 = any) and
         consequents (numbers, or for first-order TSK rows [c0, a_1, ..., a_p])."""
+        self._no_plan()
         cons = [self._planned(f"rules[{k}].then", r.then) for k, r in enumerate(self.rules)]
         order = 1 if any(isinstance(c, Linear) for c in cons) else 0
         rows: tuple[object, ...]
@@ -395,21 +440,68 @@ class IT2FuzzySystem(FuzzySystem):
         return (x, x)
 
     def interval_left(self, *args: ExprLike) -> FuzzyCall:
+        self._no_interval("interval_left")
         return self._call("y_l", args)
 
     def interval_right(self, *args: ExprLike) -> FuzzyCall:
+        self._no_interval("interval_right")
         return self._call("y_r", args)
+
+    def _no_interval(self, what: str) -> None:
+        if self.adaptive_antecedents:  # type: ignore[attr-defined]
+            raise DescriptionError(f"fuzzy_system[{self.name}].{what}", "adaptive MF parameters",
+                                   "a system lowered into expressions gives its BMM output, "
+                                   "zeta and firings, not the type-reduced interval")
+
+    def _lowered(self, args: tuple[ExprLike, ...]) -> ante.Lowered:
+        return ante.lower_call(self, self._args(args), it2=True)
+
+    def _expression_output(self, args: tuple[Expr, ...]) -> Expr:
+        """sum_i c_i zeta_i (6.204) with the consequents' midpoints (the BMM output, 3.61)."""
+        adaptive.check_reducer(self.name, self.reducer)
+        ys = [_midpoint(self._consequent(f"fuzzy_system[{self.name}].rules[{k}].then",
+                                         r.then))  # type: ignore[arg-type]
+              for k, r in enumerate(self.rules)]
+        return ante.output(ys, self.zeta(*args))
+
+    def grades(self, *args: ExprLike) -> tuple[Vec, ...]:
+        raise DescriptionError(f"fuzzy_system[{self.name}].grades", "IT2",
+                               "an IT2 system has grades_lo and grades_hi")
+
+    def grades_lo(self, *args: ExprLike) -> tuple[Vec, ...]:
+        """Per input, the lower grades of its terms (6.203), as expressions."""
+        return self._lowered(args).grades_lo
+
+    def grades_hi(self, *args: ExprLike) -> tuple[Vec, ...]:
+        """Per input, the upper grades of its terms (6.203), as expressions."""
+        return self._lowered(args).grades_hi
+
+    def strengths(self, *args: ExprLike) -> Vec:
+        raise DescriptionError(f"fuzzy_system[{self.name}].strengths", "IT2",
+                               "an IT2 system has strengths_lo and strengths_hi")
+
+    def strengths_lo(self, *args: ExprLike) -> Vec:
+        """The raw lower rule firings (products of lower grades, 6.203), as expressions."""
+        return self._lowered(args).f_lo
+
+    def strengths_hi(self, *args: ExprLike) -> Vec:
+        """The raw upper rule firings (products of upper grades, 6.203), as expressions."""
+        return self._lowered(args).f_hi
 
     def firing(self, i: int, *args: ExprLike) -> FuzzyCall:
         raise DescriptionError(f"fuzzy_system[{self.name}].firing", i,
                                "an IT2 system has firing_lo and firing_hi")
 
-    def firing_lo(self, i: int, *args: ExprLike) -> FuzzyCall:
+    def firing_lo(self, i: int, *args: ExprLike) -> Expr:
         """Normalised lower firing f_lo_i / sum(f_lo) (6.204; 0 when every f_lo is 0)."""
+        if self.adaptive_antecedents:  # type: ignore[attr-defined]
+            return self.firings_lo(*args)[self._rule_index(i)]
         return self._call(f"h_lo{self._rule_index(i)}", args)
 
-    def firing_hi(self, i: int, *args: ExprLike) -> FuzzyCall:
+    def firing_hi(self, i: int, *args: ExprLike) -> Expr:
         """Normalised upper firing f_hi_i / sum(f_hi) (6.204; 0 when every f_hi is 0)."""
+        if self.adaptive_antecedents:  # type: ignore[attr-defined]
+            return self.firings_hi(*args)[self._rule_index(i)]
         return self._call(f"h_hi{self._rule_index(i)}", args)
 
     def firings(self, *args: ExprLike) -> Vec:
@@ -418,14 +510,21 @@ class IT2FuzzySystem(FuzzySystem):
 
     def firings_lo(self, *args: ExprLike) -> Vec:
         """The vector of normalised lower firings (6.204)."""
+        if self.adaptive_antecedents:  # type: ignore[attr-defined]
+            return ante.normalised(self.strengths_lo(*args))
         return Vec([self.firing_lo(i, *args) for i in range(len(self.rules))])
 
     def firings_hi(self, *args: ExprLike) -> Vec:
         """The vector of normalised upper firings (6.204)."""
+        if self.adaptive_antecedents:  # type: ignore[attr-defined]
+            return ante.normalised(self.strengths_hi(*args))
         return Vec([self.firing_hi(i, *args) for i in range(len(self.rules))])
 
     def zeta(self, *args: ExprLike) -> Vec:
         """zeta_i = q h_lo_i + (1 - q) h_hi_i of 6.204 (h_hi_i when every f_lo is 0)."""
+        if self.adaptive_antecedents:  # type: ignore[attr-defined]
+            low = self._lowered(args)
+            return ante.zeta(low.f_lo, low.f_hi, float(self.q))
         return adaptive.zeta(self.firings_lo(*args), self.firings_hi(*args), float(self.q))
 
     def _adaptive(self, args: tuple[ExprLike, ...], consequents: object) -> Expr:
@@ -435,6 +534,7 @@ class IT2FuzzySystem(FuzzySystem):
         return adaptive.weighted(theta, self.zeta(*args))
 
     def lower(self) -> plan.FuzzySystem:
+        self._no_plan()
         cons = [self._planned(f"rules[{k}].then", r.then) for k, r in enumerate(self.rules)]
         return plan.FuzzySystem(
             name=self.name, type="it2", tnorm=self.tnorm, no_fire=float(self.no_fire),

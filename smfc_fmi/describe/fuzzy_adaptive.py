@@ -18,8 +18,8 @@ ordinary dot product that reads the states (``self->x.w[i]`` in C).
 
 Not in this slice (refused with a DescriptionError naming it): first-order consequents as
 states, reducers other than bmm with state consequents (the sorting reducers would need the
-order of the consequents at run time), membership-function parameters as states
-(antecedent adaptation) and a non-zero ``no_fire`` with state consequents.
+order of the consequents at run time) and a non-zero ``no_fire`` with state consequents.
+Membership-function parameters as states (adaptive antecedents) are describe.antecedents.
 """
 
 from __future__ import annotations
@@ -33,8 +33,9 @@ from .vector import Vec, dot, sum_
 #: the IT2 reducer whose output is linear in the consequents through the firings (6.204)
 STATE_REDUCERS = ("bmm",)
 #: the message of every refusal of an expression where a number is required by an MF
-ANTECEDENT_LATER = ("membership-function parameters as states (antecedent adaptation, 6.213-"
-                    "6.219) are not yet supported: a later slice of issue 9; give a number")
+ANTECEDENT_LATER = ("membership-function parameters as expressions (adaptive antecedents) are "
+                    "supported for Gaussian, IT2GaussianMean and Triangle only "
+                    "(describe.antecedents); give a number")
 
 
 def _label(x: object) -> str:
@@ -65,10 +66,7 @@ def check_no_fire(system: str, no_fire: float) -> None:
 def it2_consequents(system: str, reducer: str, v: object, n: int) -> Vec:
     """The crisp consequent vector theta of an IT2 system with state consequents: one vector,
     or the midpoints of a pair of vectors (lo, hi)."""
-    if reducer not in STATE_REDUCERS:
-        raise DescriptionError(f"fuzzy_system[{system}].reducer", reducer,
-                               f"state consequents need one of {STATE_REDUCERS} (6.204) in this "
-                               "slice; other reducers with state consequents are not yet supported")
+    check_reducer(system, reducer)
     field = f"fuzzy_system[{system}](consequents=...)"
     if isinstance(v, (tuple, list)):
         if len(v) != 2:
@@ -76,6 +74,15 @@ def it2_consequents(system: str, reducer: str, v: object, n: int) -> Vec:
         lo, hi = state_vector(f"{field}[0]", v[0], n), state_vector(f"{field}[1]", v[1], n)
         return Vec([0.5 * (a + b) for a, b in zip(lo, hi)])
     return state_vector(field, v, n)
+
+
+def check_reducer(system: str, reducer: str) -> None:
+    """State consequents and adaptive antecedents give the BMM output of 6.204 only."""
+    if reducer not in STATE_REDUCERS:
+        raise DescriptionError(f"fuzzy_system[{system}].reducer", reducer,
+                               f"state consequents and adaptive antecedents need one of "
+                               f"{STATE_REDUCERS} (6.204); other reducers with state "
+                               "consequents are not yet supported")
 
 
 def zeta(lo: Vec, hi: Vec, q: float) -> Vec:

@@ -22,6 +22,8 @@ from dataclasses import dataclass, fields
 from ..errors import DescriptionError
 from ..plan import MF
 from . import checks
+from .antecedents import check_param, has_expression
+from .expr import Expr, Shaped
 from .fuzzy_adaptive import refuse_expression
 
 #: Gaussian scale conventions: "2sigma2" is exp(-d^2/(2 s^2)) (3.7); "sigma2" is exp(-d^2/s^2) (6.203).
@@ -40,9 +42,24 @@ def positive(field: str, value: object) -> float:
     return checks.positive(field, value)
 
 
+def adaptive(field: str, value: object, check: object = checks.finite) -> object:
+    """A parameter of an MF kind that may adapt (describe.antecedents.EXPRESSION_MFS): an
+    expression of states, parameters and inputs (a spread: one of them), or a number checked
+    by ``check``."""
+    if isinstance(value, (Expr, Shaped)):
+        check_param(field, value, positive=check is checks.positive)
+        return value
+    return check(field, value)  # type: ignore[operator]
+
+
 def _lower(mf: object) -> MF:
     """The plan entry: the class name and the arguments as written (the catalogue derives the
-    evaluation coefficients from them)."""
+    evaluation coefficients from them). An MF with expression parameters has none: its
+    system is lowered into expressions (describe.antecedents)."""
+    if has_expression(mf):
+        raise DescriptionError(f"{type(mf).__name__.lower()}", "expression parameters",
+                               "a system with adaptive MF parameters has no plan entry: use it "
+                               "in a controller (fs(x, consequents=w), grades, firings, zeta)")
     args = tuple((f.name, v if isinstance(v, str) else float(v))
                  for f in fields(mf) for v in [getattr(mf, f.name)])  # type: ignore[arg-type]
     return MF(type(mf).__name__, args)
@@ -55,9 +72,13 @@ class MembershipFunction:
         return _lower(self)
 
 
-def _ordered(name: str, **pts: float) -> list[float]:
-    vals = [finite(f"{name}.{k}", v) for k, v in pts.items()]
+def _ordered(name: str, adapts: bool = False, **pts: float) -> list[object]:
+    """Parameters in order (``adapts``: expressions allowed, not compared)."""
+    vals = [adaptive(f"{name}.{k}", v) if adapts else finite(f"{name}.{k}", v)
+            for k, v in pts.items()]
     for (k0, v0), (k1, v1) in zip(list(pts.items()), list(pts.items())[1:]):
+        if isinstance(v0, Expr) or isinstance(v1, Expr):
+            continue
         if float(v0) > float(v1):
             raise DescriptionError(f"{name}.{k1}", v1, f"must be >= {k0} = {v0!r}")
     return vals
@@ -90,7 +111,9 @@ class Triangle(MembershipFunction):
     c: float
 
     def __post_init__(self) -> None:
-        _ordered("triangle", a=self.a, b=self.b, c=self.c)
+        _ordered("triangle", True, a=self.a, b=self.b, c=self.c)
+        if has_expression(self):
+            return
         if self.a == self.b:
             raise DescriptionError("triangle.b", self.b, "must be > a (a degenerate triangle)")
         if self.b == self.c:
@@ -135,8 +158,8 @@ class Gaussian(MembershipFunction):
     scale: str = "2sigma2"
 
     def __post_init__(self) -> None:
-        finite("gaussian.mean", self.mean)
-        positive("gaussian.sigma", self.sigma)
+        adaptive("gaussian.mean", self.mean)
+        adaptive("gaussian.sigma", self.sigma, checks.positive)
         if self.scale not in GAUSS_SCALES:
             raise DescriptionError("gaussian.scale", self.scale, f"must be one of {GAUSS_SCALES}")
 
@@ -208,8 +231,8 @@ class IT2GaussianMean(IT2MembershipFunction):
     scale: str = "2sigma2"
 
     def __post_init__(self) -> None:
-        _ordered("it2_gaussian_mean", m1=self.m1, m2=self.m2)
-        positive("it2_gaussian_mean.sigma", self.sigma)
+        _ordered("it2_gaussian_mean", True, m1=self.m1, m2=self.m2)
+        adaptive("it2_gaussian_mean.sigma", self.sigma, checks.positive)
         _scale("it2_gaussian_mean", self.scale)
 
 
