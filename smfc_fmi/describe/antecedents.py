@@ -252,6 +252,22 @@ def zeta(f_lo: Vec, f_hi: Vec, q: float) -> Vec:
     return Vec([minimum(a * a_lo + b * a_hi, 1.0) for a, b in zip(f_lo, f_hi)])
 
 
+def grid_zeta(lo: Sequence[Vec], hi: Sequence[Vec], q: float) -> Vec:
+    """:func:`zeta` of a full two-input grid with the product t-norm (rule k = i J + j fires
+    f_k = g1_i g2_j, 6.203) from the grades alone: sum f = (sum g1)(sum g2), and zeta_k =
+    min(A_i lo2_j + B_i hi2_j, 1) with A_i = lo1_i a_lo, B_i = hi1_i a_hi (the scales of
+    :func:`zeta`); the same numbers as zeta of the firings up to rounding, with no firing
+    computed (the FEL block's cost, describe.fel)."""
+    (lo1, lo2), (hi1, hi2) = lo, hi
+    s_lo, s_hi = sum_(lo1) * sum_(lo2), sum_(hi1) * sum_(hi2)
+    lower_fires = s_lo > 0.0
+    a_lo = where(lower_fires, q / s_lo, 0.0)
+    a_hi = where(s_hi > 0.0, where(lower_fires, 1.0 - q, 1.0) / s_hi, 0.0)
+    left, right = lo1 * a_lo, hi1 * a_hi
+    return Vec([minimum(a * b + c * d, 1.0) for a, c in zip(left, right)
+                for b, d in zip(lo2, hi2)])
+
+
 def output(consequents: Sequence[object], weights: Vec) -> Expr:
     """sum_i y_i weights_i (y_i a number, an expression or a first-order row already
     evaluated to an expression)."""

@@ -47,11 +47,13 @@ Interpretations of the garbled print (each one stated here, once):
    a parameter whose step would leave the box stops on its bound and stays there while the
    law pushes outwards. The consequents and beta are clipped to their bounds the same way.
 
-Cost (Q16.16 on the Cortex-M3, one loop of 3 x 3 rules ~10 k cycles): one division per MF
-gives both of its reciprocals, Dn = -1/(sigma^2 d_g) (clipped to +-1/(sigma_min^2 delta),
-its true range), -1/sigma^2 = Dn d_g and 1/d_g = -Dn sigma^2; zeta takes two divisions
-(describe.antecedents.zeta); the Euler steps are written x_{k+1} = clip(x_k + (T rate)_k)
-with T folded into the constant coefficients (``method="assign"``).
+Cost (Q16.16 on the Cortex-M3, one loop of 3 x 3 rules ~10.7 k cycles): one division per
+MF gives both of its reciprocals, Dn = -1/(sigma^2 d_g) (clipped to +-1/(sigma_min^2 delta),
+its true range), -1/sigma^2 = Dn d_g and 1/d_g = -Dn sigma^2; zeta takes two divisions and
+no rule firing (describe.antecedents.grid_zeta: the grid's firings are products, so their
+sums are products of the grade sums); the Euler steps are written x_{k+1} = clip(x_k +
+(T rate)_k) with T folded into the constant coefficients (``method="assign"``), each
+constant multiplied last (a literal factor keeps 31 significant bits in Q formats).
 
 Defaults (the book gives no numbers for this part): terms evenly spaced over each input's
 range, uncertain-mean half-width w = ``spread`` times the spacing, sigma0 = the spacing (a
@@ -209,9 +211,8 @@ def fel_it2(c: Controller, name: str, e: ExprLike, de: ExprLike, *,
         highs.append(c.signal(f"{name}_ghi{tag}", Vec([p[1] for p in pairs]),
                               f"upper grades of {tag} (6.203)"))
         _antecedent_laws(c, tag, d, dn, sgn, beta1 * T, beta2 * T)
-    f_lo = c.signal(f"{name}_flo", ante.rule_firings(fs, lows), "lower firings (6.203)")
-    f_hi = c.signal(f"{name}_fhi", ante.rule_firings(fs, highs), "upper firings (6.203)")
-    zeta = c.signal(f"{name}_zeta", ante.zeta(f_lo, f_hi, q), "zeta of 6.204")
+    zeta = c.signal(f"{name}_zeta", ante.grid_zeta(lows, highs, q),
+                    "zeta of 6.204 (rule firings: products of the grades, 6.203)")
     u_n = c.signal(f"{name}_un", dot(theta, zeta), "u_n = sum theta zeta (6.204)")
     u = c.signal(f"{name}_u", u_f - u_n, "u_c = u_f - u_n (Fig. 6.4)")
 
@@ -246,9 +247,9 @@ def _antecedent_laws(c: Controller, tag: str, d: FELInput, dn: Vec, sgn: Expr,
         c.update(d.centres, d.centres, method="assign", description="fixed centres (beta1 = 0)")
         c.update(d.sigma, d.sigma, method="assign", description="fixed spreads (beta2 = 0)")
         return
-    s2 = d.sigma * d.sigma
-    ig = dn * s2  # -1 / d_g
-    c.update(d.centres, d.centres + (b1 * sgn) * (s2 * ig), method="assign",
+    ig = dn * (d.sigma * d.sigma)  # -1 / d_g
+    u = (d.sigma * d.sigma) * (ig * sgn)  # -sigma^2 sgn(u_f) / d_g
+    c.update(d.centres, d.centres + b1 * u, method="assign",
              description="dc = -beta1 sigma^2 / (x - c) sgn(u_f) (6.212-6.215), Euler")
-    c.update(d.sigma, d.sigma + (-b2 * sgn) * ((s2 * d.sigma) * (ig * ig)), method="assign",
+    c.update(d.sigma, d.sigma + (-b2) * ((d.sigma * ig) * u), method="assign",
              description="dsigma = -beta2 sigma^3 / (x - c)^2 sgn(u_f) (6.216-6.217), Euler")
