@@ -24,11 +24,11 @@ import smfc_fmi as sf
 from smfc_fmi.describe.experiment import Experiment, Plant, Run
 from smfc_fmi.describe.references import sinusoid
 
-T = 1e-3
+T = 2e-3
 PERIOD = 2.0 * math.pi
 STOP = 18.85  # three periods of theta_d (a whole number of steps)
 KP, KD = 20.0, 5.0
-GAINS = dict(beta1=0.002, beta2=0.002, gamma=20.0, nu=0.05, beta0=0.0, beta_max=20.0,
+GAINS = dict(beta1=0.1, beta2=0.1, gamma=10.0, nu=0.01, beta0=0.0, beta_max=20.0,
              theta_max=15.0, delta=0.05, q=0.5, spread=0.1)
 
 
@@ -48,6 +48,10 @@ def controller() -> sf.Controller:
     c.output("u_n", fel.u_n, unit="N.m")
     c.output("e", fel.e, unit="rad")
     c.output("beta", fel.beta)
+    for tag, ante in zip(("e", "de"), fel.inputs):  # the adapted antecedents (6.212-6.217)
+        c.output(f"centre_{tag}", ante.centres)
+        c.output(f"sigma_{tag}", ante.sigma)
+    c.output("consequents", fel.theta)
     return c
 
 

@@ -188,13 +188,11 @@ def _terms(fs: Any) -> list[list[tuple[int, int]]]:
             raise DescriptionError(f"{where_}.rules[{k}].when", "Not", "a system lowered into "
                                    "expressions takes no NOT terms")
         out.append([(j, i) for j, i in enumerate(ante) if i >= 0])
-    if fs.tnorm not in ("prod", "min"):
-        raise DescriptionError(f"{where_}.tnorm", fs.tnorm, "a system lowered into expressions "
-                               "takes the t-norms prod and min")
     return out
 
 
 def _combine(tnorm: str, gs: Sequence[Expr]) -> Expr:
+    """The t-norm of the grades (catalog.TNORMS: prod or min), left to right."""
     acc = gs[0]
     for g in gs[1:]:
         acc = acc * g if tnorm == "prod" else minimum(acc, g)
