@@ -164,6 +164,23 @@ def _c(steps: Callable[[sf.Controller, Any], Any]) -> Callable[[], Any]:
     return thunk
 
 
+def _ante(mf: Any, weight: float = 1.0, when: Any = "A") -> sf.FuzzySystem:
+    """A one-input system around ``mf`` (adaptive antecedents when its parameters are states)."""
+    return sf.FuzzySystem("a", [sf.Variable("x", (-1.0, 1.0), {"A": mf})],
+                          [sf.Rule((when,), 1.0, weight=weight)])
+
+
+def _ante2(c: sf.Controller) -> sf.IT2FuzzySystem:
+    m = c.state("m", 0.0, (-1.0, 1.0))
+    return sf.IT2FuzzySystem("b", [sf.Variable("x", (-1.0, 1.0), {
+        "A": sf.IT2GaussianMean(m - 0.1, m + 0.1, 0.5)})], [sf.Rule(("A",), 1.0)], reducer="bmm")
+
+
+def _fel(c: sf.Controller, x: Any, **kw: Any) -> Any:
+    return sf.fel_it2(c, "f", x, 0.0, kp=1.0, kd=0.1, e_range=(-1.0, 1.0), de_range=(-1.0, 1.0),
+                      **kw)
+
+
 def _dup_update(c: sf.Controller, x: Any) -> None:
     z = c.state("z", 0.0, (-1.0, 1.0))
     c.update(z, x)
@@ -600,8 +617,41 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
          r"^fuzzy_system\[g\]\.reducer$"),
         ("adapt_it2_pair", _c(lambda c, x: it2(reducer="bmm")(x, consequents=(c.state("w", 0.0, (-1, 1)),))),
          r"^fuzzy_system\[g\]\(consequents=\.\.\.\)$"),
-        ("adapt_mf_state", _c(lambda c, x: sf.Gaussian(c.state("m", 0.0, (-1, 1)), 0.5)),
+        ("adapt_mf_state", _c(lambda c, x: sf.Bell(1.0, 1.0, c.state("m", 0.0, (-1, 1)))),
+         r"^bell\.c$"),
+        ("ante_vector", _c(lambda c, x: sf.Gaussian(c.state("v", 0.0, (-1, 1), shape=(2,)), 0.5)),
          r"^gaussian\.mean$"),
+        ("ante_spread_expr", _c(lambda c, x: sf.Gaussian(0.0, c.state("s", 0.5, (0.1, 1)) + 0.1)),
+         r"^gaussian\.sigma$"),
+        ("ante_signal", _c(lambda c, x: sf.Gaussian(c.signal("m", 2.0 * x), 0.5)), r"^gaussian\.mean$"),
+        ("ante_unbounded", _c(lambda c, x: c.signal("u", _ante(sf.Gaussian(c.parameter("m", 0.0),
+                                                                            0.5))(x))),
+         r"^parameter\[m\]\.range$"),
+        ("ante_spread_bound", _c(lambda c, x: c.signal("u", _ante(sf.Gaussian(
+            0.0, c.state("s", 0.5, (0.0, 1.0))))(x))), r"^state\[s\]\.bounds$"),
+        ("ante_grade_kind", _c(lambda c, x: _ante(sf.Bell(1.0, 1.0, 0.0)).grades(x)),
+         r"^fuzzy_system\[a\]\.inputs\[x\]\.terms\[A\]$"),
+        ("ante_rule_weight", _c(lambda c, x: _ante(sf.Gaussian(c.state("m", 0.0, (-1, 1)), 0.5),
+                                                   weight=0.5)(x)), r"^fuzzy_system\[a\]\.rules\[0\]$"),
+        ("ante_rule_not", _c(lambda c, x: _ante(sf.Gaussian(c.state("m", 0.0, (-1, 1)), 0.5),
+                                                when=sf.Not("A"))(x)),
+         r"^fuzzy_system\[a\]\.rules\[0\]\.when$"),
+        ("ante_no_plan", _c(lambda c, x: _ante(sf.Gaussian(c.state("m", 0.0, (-1, 1)), 0.5)).lower()),
+         r"^fuzzy_system\[a\]$"),
+        ("ante_mf_plan", _c(lambda c, x: sf.Gaussian(c.state("m", 0.0, (-1, 1)), 0.5).lower()),
+         r"^gaussian$"),
+        ("ante_interval", _c(lambda c, x: _ante2(c).interval_left(x)), r"^fuzzy_system\[b\]\.interval_left$"),
+        ("ante_it2_grades", _c(lambda c, x: _ante2(c).grades(x)), r"^fuzzy_system\[b\]\.grades$"),
+        ("ante_it2_strengths", _c(lambda c, x: _ante2(c).strengths(x)),
+         r"^fuzzy_system\[b\]\.strengths$"),
+        ("fel_terms", _c(lambda c, x: _fel(c, x, terms=(1, 3))), r"^fel_it2\[f\]\.e_terms$"),
+        ("fel_terms_pair", _c(lambda c, x: _fel(c, x, terms=(3,))), r"^fel_it2\[f\]\.terms$"),
+        ("fel_q", _c(lambda c, x: _fel(c, x, q=2.0)), r"^fel_it2\[f\]\.q$"),
+        ("fel_spread", _c(lambda c, x: _fel(c, x, spread=0.6)), r"^fel_it2\[f\]\.spread$"),
+        ("fel_sigma_bounds", _c(lambda c, x: _fel(c, x, sigma_bounds=(2.0, 3.0))),
+         r"^fel_it2\[f\]\.sigma_bounds$"),
+        ("fel_beta0", _c(lambda c, x: _fel(c, x, beta0=2.0, beta_max=1.0)), r"^fel_it2\[f\]\.beta0$"),
+        ("fel_sigma", _c(lambda c, x: _fel(c, x, sigma=(1.0,))), r"^fel_it2\[f\]\.sigma$"),
         ("vec_reduce_scalar", _c(lambda c, x: sf.sum_(x)), r"^sum_\(\)$"),
         ("vec_dot_lengths", _c(lambda c, x: sf.dot(c.parameter("v", [1.0, 2.0]), [x, x, x])),
          r"^dot\(\) operands$"),

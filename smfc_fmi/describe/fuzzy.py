@@ -255,11 +255,7 @@ class FuzzySystem:
         return self._value(fieldname, 0.0) if c is None else c
 
     def _call(self, what: str, args: tuple[ExprLike, ...]) -> FuzzyCall:
-        if len(args) != len(self.inputs):
-            raise DescriptionError(f"fuzzy_system[{self.name}](...)", len(args),
-                                   f"expects {len(self.inputs)} arguments")
-        return FuzzyCall(self, tuple(_wrap(a, f"fuzzy_system[{self.name}] argument") for a in args),
-                         what)
+        return FuzzyCall(self, self._args(args), what)
 
     def _rule_index(self, i: int) -> int:
         if isinstance(i, bool) or not isinstance(i, int) or not 0 <= i < len(self.rules):
