@@ -308,9 +308,10 @@ def _first_last(t: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 @pytest.mark.c
 def test_fel_learns_and_the_fuzzy_part_takes_over(summary) -> None:
-    """IAE over the last period of theta_d <= half of the first (measured 0.029), and the PD
-    part hands over: the RMS of u_f over the last period <= half of the first (measured
-    0.032), while the fuzzy part u_n supplies the torque (its RMS ~ 3 N.m both times)."""
+    """IAE over the last period of theta_d <= half of the first (measured 0.1224 -> 0.0047,
+    ratio 0.038), and the PD part hands over: the RMS of u_f over the last period <= half of
+    the first (measured 1.141 -> 0.036 N.m, 0.031), while the fuzzy part u_n supplies the
+    torque (its RMS 3.08 and 2.98 N.m)."""
     t, e = _column(summary, "e")
     first, last = _first_last(t, np.abs(e))
     iae = (float(first.sum()) * EX.T, float(last.sum()) * EX.T)
