@@ -35,13 +35,11 @@ GAINS = dict(beta1=0.1, beta2=0.1, gamma=10.0, nu=0.01, beta0=0.0, beta_max=20.0
 def controller() -> sf.Controller:
     c = sf.Controller("fel_it2", sample_time=T,
                       description="IT2 feedback-error-learning controller (6.5-6.6)")
-    theta = c.input("theta", range=(-math.pi, math.pi), unit="rad")
-    dtheta = c.input("dtheta", range=(-20.0, 20.0), unit="rad/s")
-    th_d = c.input("theta_d", range=(-math.pi, math.pi), unit="rad")
-    dth_d = c.input("dtheta_d", range=(-20.0, 20.0), unit="rad/s")
-    e = th_d - theta
-    de = dth_d - dtheta
-    fel = sf.fel_it2(c, "fel", e, de, kp=KP, kd=KD, e_range=(-0.5, 0.5),
+    angle, rate = (-math.pi, math.pi), (-20.0, 20.0)
+    theta, dtheta, th_d, dth_d = (c.input(name, range=rng, unit=unit) for name, rng, unit in (
+        ("theta", angle, "rad"), ("dtheta", rate, "rad/s"),
+        ("theta_d", angle, "rad"), ("dtheta_d", rate, "rad/s")))
+    fel = sf.fel_it2(c, "fel", th_d - theta, dth_d - dtheta, kp=KP, kd=KD, e_range=(-0.5, 0.5),
                      de_range=(-2.0, 2.0), **GAINS)  # type: ignore[arg-type]
     c.output("u", fel.u, unit="N.m")
     c.output("u_f", fel.u_f, unit="N.m")
@@ -58,13 +56,9 @@ def controller() -> sf.Controller:
 REFERENCES = sinusoid("theta_d", amplitude=0.35, offset=0.15, order=1)
 PLANT = Plant("pendulum", {"m": 1.0, "l": 1.0, "g": 9.8, "theta0": 0.0, "dtheta0": 0.0})
 
-RUN = Run(name="fel", controller=controller(), plant=PLANT,
-          measure={"theta": "theta", "dtheta": "dtheta"}, actuate={"u": "u"},
-          references=REFERENCES, stop_time=STOP, track={"theta": "theta_d"},
-          surface="u_f", boundary=0.05, control=["u"])
-
-EXPERIMENT = Experiment(
-    name="fel_it2",
-    description="IT2 FEL controller (PD + adaptive IT2 TSK, 6.203-6.219) on the pendulum",
-    runs=[RUN],
-)
+#: u_f is the sliding variable of 6.208-6.209 (S_c = kD S_p): reported as the run's surface
+RUN = Run(name="fel", controller=controller(), plant=PLANT, references=REFERENCES,
+          measure={"theta": "theta", "dtheta": "dtheta"}, actuate={"u": "u"}, control=["u"],
+          track={"theta": "theta_d"}, stop_time=STOP, surface="u_f", boundary=0.05)
+EXPERIMENT = Experiment(name="fel_it2", runs=[RUN], description="IT2 FEL controller (PD + "
+                        "adaptive IT2 TSK, 6.203-6.219) on the pendulum")
