@@ -400,3 +400,80 @@ def test_q16_build_bit_exact_on_the_cortex_m3_and_cheap(tmp_path) -> None:
     two = target_report(_two_loops().lower(), "q16.16", tmp_path / "two", steps=100,
                         profile_steps=100)
     assert two["bit_exact"] and two["cycles_per_step"] <= TWO_LOOPS_MAX, two["cycles_per_step"]
+
+
+# -- the type-1 antecedent tuning law 6.117 -------------------------------------------------------
+def _tuning(gamma: float = 2.0) -> sf.Controller:
+    """f_hat = sum theta_i h_i(x | m, sigma) over a type-1 system whose Gaussian centres and
+    spreads are states, tuned by 6.117 (d alpha = gamma s dy/dalpha), theta by 6.117's first law."""
+    c = sf.Controller("tune117", 0.01)
+    x, s = c.input("x", range=(-1.0, 1.0)), c.input("s", range=(-1.0, 1.0))
+    m = c.state("m", [-0.8, 0.0, 0.8], (-1.0, 1.0))
+    sg = c.state("sg", 0.4, (0.1, 1.0), shape=(3,))
+    th = c.state("th", [0.5, -0.2, 0.3], (-2.0, 2.0))
+    fs = sf.FuzzySystem("h", [sf.Variable("x", (-1.0, 1.0), {
+        f"A{i}": sf.Gaussian(m[i], sg[i]) for i in range(3)})], [sf.Rule((f"A{i}",), None)
+                                                                 for i in range(3)])
+    h = c.signal("h", fs.firings(x))
+    y = c.signal("y", fs(x, consequents=th))
+    c.update(th, 1.5 * s * h, description="dtheta = gamma1 h s (6.117)")
+    sf.antecedent_tuning(c, y, m, s, gamma)
+    sf.antecedent_tuning(c, y, sg, s, gamma)
+    c.output("y", y)
+    c.output("m1", m[1])
+    c.output("sg0", sg[0])
+    return c
+
+
+def test_antecedent_gradient_matches_finite_differences() -> None:
+    """dy/dm_i and dy/dsigma_i of the lowered system equal central differences of y (1e-6)."""
+    c = sf.Controller("g", 0.01)
+    x = c.input("x", range=(-1.0, 1.0))
+    m = c.state("m", [-0.8, 0.1, 0.8], (-1.0, 1.0))
+    sg = c.state("sg", [0.4, 0.3, 0.5], (0.1, 1.0))
+    fs = sf.FuzzySystem("h", [sf.Variable("x", (-1.0, 1.0), {
+        f"A{i}": sf.Gaussian(m[i], sg[i]) for i in range(3)})],
+        [sf.Rule((f"A{i}",), v) for i, v in enumerate((0.5, -0.2, 0.3))])
+    y = fs(x)
+    grads = [sf.derivative(y, p) for p in (*m, *sg)]
+    for k, g in enumerate(grads):
+        c.output(f"g{k}", g)
+    c.output("y", y)
+    for st in (m, sg):
+        c.update(st, st, method="assign")
+    plan = c.lower()
+    base = [q.value for q in plan.states]
+    for xv in (-0.9, -0.3, 0.05, 0.6):
+        ref = ReferenceController(plan)
+        got = ref.step([xv])[0]
+        for k in range(6):
+            vals = []
+            for h in (1e-6, -1e-6):
+                r = ReferenceController(plan)
+                r.states = [v + (h if j == k else 0.0) for j, v in enumerate(base)]
+                vals.append(r.step([xv])[0][-1])
+            assert got[k] == pytest.approx((vals[0] - vals[1]) / 2e-6, abs=1e-6), (xv, k)
+    with pytest.raises(DescriptionError, match="no derivative rule"):
+        sf.derivative(sf.sin(m[0]), m[0])
+
+
+@pytest.mark.c
+def test_antecedent_tuning_law_in_c() -> None:
+    """6.117 with the derivative as expressions: float64 C bit-identical to the reference, the
+    antecedents move, and q16.16 within 8 LSB of Q16.16 (measured below)."""
+    plan = _tuning().lower()
+    rng = random.Random(2)
+    ins = [[rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)] for _ in range(STEPS)]
+    c64, ref = cffi_build.build_controller(plan, "float64"), ReferenceController(plan)
+    c64.reset()
+    for u in ins:
+        assert c64.step(u) == ref.step(u)
+    moved = [abs(a - q.value) for a, q in zip(ref.states, plan.states)]
+    assert max(moved[:6]) > 0.01, moved
+    rep = formats(plan)
+    fin = [rep["inputs"][n]["frac"] for n in plan.names("inputs")]
+    qins = [[q_raw(v, f) / 2.0**f for v, f in zip(u, fin)] for u in ins]
+    worst = max(abs(a - b) * 2.0**16 for (y, _), (yr, _) in
+                lockstep(cffi_build.build_controller(plan, "q16.16"), plan, qins)
+                for a, b in zip(y, yr))
+    assert worst <= 8.0, worst

@@ -50,6 +50,7 @@ from .fuzzy_blocks import (
     incremental_fuzzy_smc,
     table_4_4_system,
 )
+from .gradient import antecedent_tuning, derivative
 from .mf import (
     Bell,
     Gaussian,
@@ -82,5 +83,5 @@ __all__ = [
     "atan2", "eq", "floor", "ge", "gt", "le", "log", "lt", "ne", "pow", "power", "quantise",
     "round_", "spow", "where",
     "Vec", "dot", "matvec", "norm", "sum_", "vector",
-    "FEL", "fel_it2",
+    "FEL", "fel_it2", "antecedent_tuning", "derivative",
 ]
