@@ -31,6 +31,7 @@ from .expr import (
     tanh,
     where,
 )
+from .fel import FEL, fel_it2
 from .fuzzy import (
     FuzzySystem,
     IT2FuzzySystem,
@@ -50,6 +51,7 @@ from .fuzzy_blocks import (
     incremental_fuzzy_smc,
     table_4_4_system,
 )
+from .gradient import antecedent_tuning, derivative
 from .mf import (
     Bell,
     Gaussian,
@@ -82,4 +84,5 @@ __all__ = [
     "atan2", "eq", "floor", "ge", "gt", "le", "log", "lt", "ne", "pow", "power", "quantise",
     "round_", "spow", "where",
     "Vec", "dot", "matvec", "norm", "sum_", "vector",
+    "FEL", "fel_it2", "antecedent_tuning", "derivative",
 ]
