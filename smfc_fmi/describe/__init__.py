@@ -1,6 +1,16 @@
 """The description layer: validated, immutable building blocks of a controller."""
 
 from .adaptive import adaptive_gain, parameter_estimates
+from .adaptive_fuzzy_smc import (
+    direct_adaptive_fuzzy_smc,
+    fuzzy_estimate,
+    fuzzy_switching_gains,
+    indirect_adaptive_fuzzy_smc,
+    pi_switching,
+    terminal_adaptive_fuzzy_smc,
+    terminal_surface,
+    zero_mf,
+)
 from .controller import Controller
 from .expr import (
     abs_,
@@ -81,4 +91,7 @@ __all__ = [
     "atan2", "eq", "floor", "ge", "gt", "le", "log", "lt", "ne", "pow", "power", "quantise",
     "round_", "spow", "where",
     "Vec", "dot", "matvec", "norm", "sum_", "vector",
+    "direct_adaptive_fuzzy_smc", "fuzzy_estimate", "fuzzy_switching_gains",
+    "indirect_adaptive_fuzzy_smc", "pi_switching", "terminal_adaptive_fuzzy_smc",
+    "terminal_surface", "zero_mf",
 ]
