@@ -1,23 +1,25 @@
 """Section 6.1: indirect adaptive fuzzy sliding-mode control of the inverted pendulum on a cart,
-f and g of the plant estimated online by two type-1 fuzzy systems, g_hat kept away from zero
-by the projection of its consequents (7.39), and the variants of 6.1-6.3 on the same loop
-(describe/adaptive_fuzzy_smc.py).
+f and g of the plant estimated online by two adaptive type-1 fuzzy systems, g_hat kept away
+from zero by the projection of its consequents (7.39), and the variants of 6.1-6.2 on the
+same loop (describe/adaptive_fuzzy_smc.py; the robust laws 6.173/6.175 are the ``sigma``/``eps``
+options of every block, tested in tests/test_adaptive_fuzzy_smc.py).
 
 Plant (fmus/cartpole, 2.34): x1' = x2, x2' = f(x) + b(x) u + d(t) with the book's values
 m = 0.1 kg, mc = 1 kg, l = 1 m, g = 9.8; b(x) = a cos x1 / (l (4/3 - m a cos^2 x1)) runs
 from 0.73 (x1 = 0) to 0.38 (|x1| = 1): the "nonlinear control signal coefficient" of 6.1.2.
 With e = x1 - r, s = de + lambda e and v = r'' - lambda de:
 
-    f_hat = sum_i h_f,i theta_f,i   (25 rules on (x1, x2): 5 x 5 Gaussians)     (6.28)
-    g_hat = sum_j h_g,j theta_g,j   (5 rules on x1), every theta_g in [G0, G_MAX]  (6.29, 7.39)
+    f_hat = sum_i h_i theta_f,i,  g_hat = sum_i h_i theta_g,i                  (6.28-6.29)
+    every theta_g,i in [G0, G_MAX] (the projection of 7.39), so g_hat >= G0
     u = (-f_hat + v - u_r) / g_hat                                               (6.30)
-    theta_f' = gamma1 h_f s,  theta_g' = gamma2 h_g s u                          (6.58-6.59)
+    theta_f' = gamma1 h s,  theta_g' = gamma2 h s u                              (6.58-6.59)
+
+with h the normalised firings of 7 rules on x1 (Gaussians; f's x2-dependence,
+m l a x2^2 cos x1 sin x1 / den < 0.05 here, is left to the switching term).
 
 Runs (each 20 s, d(t) = 0.1 sin t, r = 0.5 sin t, x(0) = (0.2, 0)):
 
 * ``t1``: u_r = K sign(s) (6.30);
-* ``t1_sigma``, ``t1_eps``: the same with the robust laws 6.173 (- sigma gamma theta) and
-  6.175 (- eps gamma |s| theta) on both estimates;
 * ``k1k2``: u_r = K1 mu_Z(s) + K2 mu_N(s) sign(s) with K1' = gamma3 mu_Z s (K1 >= 0) and
   K2' = gamma4 mu_N |s| (6.37-6.38, 6.101-6.102), mu_Z(s) = max(0, 1 - |s|/psi);
 * ``pi``: u_r = K_P sat(s/phi) + K_I integral(s) with K_P' = gamma3 s sat(s/phi),
@@ -32,10 +34,10 @@ the clip in u never acts), every estimate stays inside its bounds and learns; th
 keeps |s| within phi, the K1/K2 run within psi, after the transient (6.54, 6.70).
 
 Choices the book leaves open (Chapter 6 names no plant and no number), kept here only: the
-plant and r, x(0), d(t) above; lambda = 2, K = 1, gamma1 = 20, gamma2 = 0.5,
-G0 = 0.1, G_MAX = 2, theta_g(0) = 0.5, theta_f(0) = 0, |theta_f| <= 30; the MF layout (centres
--1 ... 1 on x1, -2 ... 2 on x2, sigma = half the spacing x 1.2); sigma = 0.01, eps = 0.05;
-psi = 0.05, gamma3 = gamma4 = 20 (k1k2), phi = 0.05, gamma3 = 20, gamma4 = 5 (pi); T = 1 ms.
+plant and r, x(0), d(t) above; lambda = 2, K = 1, gamma1 = 20, gamma2 = 2,
+G0 = 0.1, G_MAX = 2, theta_g(0) = 0.5, theta_f(0) = 0, |theta_f| <= 30; the MFs (centres
+-1.2 ... 1.2, sigma = 0.28; IT2: uncertain means +-0.05); psi = 0.05, gamma3 = gamma4 = 20
+(k1k2); phi = 0.05, gamma3 = 20, gamma4 = 5 (pi); q/p = 5/7, e_min = 1e-3 (terminal); T = 1 ms.
 """
 
 from __future__ import annotations
@@ -48,35 +50,29 @@ from smfc_fmi.describe.experiment import Experiment, Plant, Run
 T = 1e-3
 STOP = 20.0
 LAM, K = 2.0, 1.0
-GAMMA_F, GAMMA_G = 20.0, 0.5
+GAMMA_F, GAMMA_G = 20.0, 2.0
 G0, G_MAX, G_INIT = 0.1, 2.0, 0.5
 F_MAX = 30.0
-SIGMA, EPS = 0.01, 0.05
 PSI, GAMMA_K = 0.05, 20.0
 PHI, GAMMA_P, GAMMA_I = 0.05, 20.0, 5.0
 Q_ODD, P_ODD, E_MIN = 5, 7, 1e-3
-SPREAD = 0.05  # half-width of the IT2 terms' uncertain means (x1); x2: twice that
-X1 = [-1.0, -0.5, 0.0, 0.5, 1.0]
-X2 = [-2.0, -1.0, 0.0, 1.0, 2.0]
-RUNS = ("t1", "t1_sigma", "t1_eps", "k1k2", "pi", "terminal", "it2")
+SPREAD = 0.05  # half-width of the IT2 terms' uncertain means
+N = 7
+CENTRES = [-1.2 + 2.4 * i / (N - 1) for i in range(N)]
+SIGMA_MF = 0.28
+RUNS = ("t1", "k1k2", "pi", "terminal", "it2")
 
 
-def _terms(centres: list[float], it2: bool, spread: float) -> dict[str, sf.MembershipFunction]:
-    sigma = 0.6 * (centres[1] - centres[0])
-    return {f"A{i}": (sf.IT2GaussianMean(m - spread, m + spread, sigma) if it2
-                      else sf.Gaussian(m, sigma)) for i, m in enumerate(centres)}
-
-
-def systems(it2: bool) -> tuple[sf.FuzzySystem, sf.FuzzySystem]:
-    """The estimators' rule bases (consequents open: they are the states)."""
-    x1 = sf.Variable("x1", (-math.pi, math.pi), _terms(X1, it2, SPREAD))
-    x2 = sf.Variable("x2", (-20.0, 20.0), _terms(X2, it2, 2 * SPREAD))
-    table = sf.grid_rules([[None] * len(X2)] * len(X1))
-    rules_g = [sf.Rule((f"A{i}",), None) for i in range(len(X1))]
+def system(it2: bool) -> sf.FuzzySystem:
+    """The estimators' rule base, shared by f_hat and g_hat: one rule per term of x1
+    (consequents open: they are the states)."""
+    terms = {f"A{i}": (sf.IT2GaussianMean(m - SPREAD, m + SPREAD, SIGMA_MF) if it2
+                       else sf.Gaussian(m, SIGMA_MF)) for i, m in enumerate(CENTRES)}
+    x1 = sf.Variable("x1", (-math.pi, math.pi), terms)
+    rules = [sf.Rule((f"A{i}",), None) for i in range(len(CENTRES))]
     if it2:
-        return (sf.IT2FuzzySystem("fs_f", [x1, x2], table, reducer="bmm"),
-                sf.IT2FuzzySystem("fs_g", [x1], rules_g, reducer="bmm"))
-    return sf.FuzzySystem("fs_f", [x1, x2], table), sf.FuzzySystem("fs_g", [x1], rules_g)
+        return sf.IT2FuzzySystem("fs_it2", [x1], rules, reducer="bmm")
+    return sf.FuzzySystem("fs_t1", [x1], rules)
 
 
 def controller(kind: str) -> sf.Controller:
@@ -93,15 +89,13 @@ def controller(kind: str) -> sf.Controller:
               c.parameter("gamma2", GAMMA_G, range=(0.0, 1e3), description="rate of theta_g"))
     e = c.signal("e", x1 - r, "tracking error e = x1 - r")
     de = c.signal("de", x2 - dr)
-    fs_f, fs_g = systems(kind == "it2")
-    if isinstance(fs_f, sf.IT2FuzzySystem) and isinstance(fs_g, sf.IT2FuzzySystem):
-        h_f: sf.Vec | tuple[sf.Vec, sf.Vec] = (
-            c.signal("h_f_lo", fs_f.firings_lo(x1, x2)), c.signal("h_f_hi", fs_f.firings_hi(x1, x2)))
-        h_g: sf.Vec | tuple[sf.Vec, sf.Vec] = (
-            c.signal("h_g_lo", fs_g.firings_lo(x1)), c.signal("h_g_hi", fs_g.firings_hi(x1)))
+    fs = system(kind == "it2")
+    if isinstance(fs, sf.IT2FuzzySystem):
+        h: sf.Vec | tuple[sf.Vec, sf.Vec] = (c.signal("h_lo", fs.firings_lo(x1)),
+                                             c.signal("h_hi", fs.firings_hi(x1)))
     else:
-        h_f = c.signal("h_f", fs_f.firings(x1, x2), "normalised firings of f_hat")
-        h_g = c.signal("h_g", fs_g.firings(x1), "normalised firings of g_hat")
+        h = c.signal("h", fs.firings(x1), "normalised firings h_i")
+    h_f = h_g = h
     common = dict(gammas=gammas, f_initial=0.0, f_bounds=(-F_MAX, F_MAX), g_initial=G_INIT,
                   g_bounds=(G0, G_MAX))
     if kind == "terminal":
@@ -121,10 +115,6 @@ def controller(kind: str) -> sf.Controller:
                                                  integral_bounds=(-1.0, 1.0))
         else:
             extra["K"] = c.parameter("K", K, range=(0.0, 100.0), description="switching gain")
-        if kind == "t1_sigma":
-            extra["sigma"] = SIGMA
-        if kind == "t1_eps":
-            extra["eps"] = EPS
         smc = sf.indirect_adaptive_fuzzy_smc(c, s, v, h_f, h_g, **common, **extra)
     f_hat, g_hat = smc.estimates["f_hat"], smc.estimates["g_hat"]
     c.output("u", smc.u, unit="N")

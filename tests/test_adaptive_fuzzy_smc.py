@@ -123,8 +123,8 @@ def test_it2_estimate_is_the_half_sum_with_the_bmm_fallback() -> None:
     c, _ = _indirect(it2=True)
     plan = c.lower()
     names = plan.names("states")
-    assert names[:6] == [f"theta_f_hat_lo[{i}]" for i in range(3)] + \
-        [f"theta_f_hat_hi[{i}]" for i in range(3)]
+    assert names[:6] == [f"theta_f_lo[{i}]" for i in range(3)] + \
+        [f"theta_f_hi[{i}]" for i in range(3)]
     fs = _it2()
     ref = ReferenceController(plan)
     seen_fallback = seen_both = False
@@ -230,7 +230,7 @@ def test_terminal_surface_and_its_guarded_derivative() -> None:
 
 
 # -- one plan with every block, per numeric ---------------------------------------------------------
-F32_REL = 1e-4  # measured below
+F32_REL = 2e-5  # measured 5.8e-6
 #: q16.16 SIL vs the float64 reference, worst |difference| in LSB of each output's format
 #: (measured: u 709 -- frac 23, 8.4e-5 at |u| = 36 with g_hat on its floor --, u_pi 13,
 #: u_d 6.0, s_t 1.4): the states accumulate the rounding of their Euler steps
@@ -330,8 +330,13 @@ def indirect(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Trajectory]:
 
 
 @pytest.fixture(scope="module")
-def direct(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Trajectory]:
-    return _cosimulate(DIR, tmp_path_factory.mktemp("direct"))
+def direct() -> dict[str, tuple[Trajectory, Trajectory]]:
+    """Each run as it is and with its rates set to 0 (DIR.FROZEN), on the compiled master."""
+    out = {}
+    for run in DIR.EXPERIMENT.runs:
+        live, frozen = sf.run_compiled(run, [{}, DIR.FROZEN])
+        out[run.name] = (live, frozen)
+    return out
 
 
 def _late(tr: Trajectory, name: str, window: float = 5.0) -> np.ndarray:
@@ -345,45 +350,42 @@ def _iae(tr: Trajectory, lo: float, hi: float) -> float:
 
 @pytest.mark.parametrize("name", IND.RUNS)
 def test_indirect_tracks_with_g_hat_above_its_floor(indirect, name: str) -> None:
-    """Every variant tracks (max |e| over the last 5 s; measured: sign runs 5.7e-4 ... 1.0e-3,
-    terminal 9.1e-5, K1/K2 and PI 6.4e-3), g_hat >= G0 at every step, every consequent
-    inside its bounds, and it learns (IAE of the last 5 s <= a tenth of the first 5 s;
-    measured 0.0065 ... 0.075)."""
+    """Every variant tracks (max |e| over the last 5 s; measured: t1 and it2 7.2e-4 and
+    7.5e-4, terminal 1.1e-4, K1/K2 and PI 1.8e-3), g_hat >= G0 at every step while the
+    projection holds some theta_g on the floor G0 (without it theta_g would go on falling:
+    g_hat at its least 0.105 ... 0.154), every consequent inside its bounds, and it learns
+    (IAE of the last 5 s / first 5 s: 0.002 ... 0.024, asserted 0.1)."""
     tr = indirect[name]
     err = float(np.max(np.abs(_late(tr, "e"))))
-    assert err <= (2e-3 if name in ("t1", "t1_sigma", "t1_eps", "it2", "terminal") else 1e-2), err
+    assert err <= (5e-3 if name in ("k1k2", "pi") else 2e-3), err
     assert np.all(np.isfinite(tr["u"]))
     assert float(tr["g_hat_out"].min()) >= IND.G0
-    assert float(tr["theta_g_min"].min()) >= IND.G0 and float(tr["theta_g_max"].max()) <= IND.G_MAX
+    assert float(tr["theta_g_min"].min()) == IND.G0  # the projection (7.39) acted
+    assert float(tr["theta_g_max"].max()) <= IND.G_MAX
     assert 0.5 <= float(tr["theta_f_max"].max()) <= IND.F_MAX  # learned, bounded
     assert _iae(tr, 15.0, 20.0) <= 0.1 * _iae(tr, 0.0, 5.0)
 
 
-def test_indirect_projection_is_active_and_the_variants_claims_hold(indirect) -> None:
-    """The projection (7.39) holds theta_g at its floor G0 = 0.1 in the sign runs (without it
-    theta_g would go on falling toward 0 and g_hat = 0.137 ... 0.153 at its least would
-    follow); the K1/K2 run ends with |s| <= psi (6.54), the PI run with |s| <= phi (6.70)
-    (measured 0.0146, 0.0149 for 0.05); the terminal surface brings e an order of magnitude
-    closer than the linear one (9.1e-5 vs 1.0e-3); the sigma term (6.173) pulls the
-    consequents toward 0 (largest |theta_f| 1.50 vs 1.61)."""
-    for name in ("t1", "t1_sigma", "t1_eps", "terminal", "it2"):
-        assert float(indirect[name]["theta_g_min"].min()) == IND.G0, name
+def test_indirect_variants_claims(indirect) -> None:
+    """The K1/K2 run ends with |s| <= psi (6.54), the PI run with |s| <= phi (6.70) (measured
+    5.2e-3 both, for 0.05), without a sign function in the PI run; the terminal surface
+    brings e closer than the linear one (max |e| over the last 5 s 1.1e-4 vs 7.2e-4)."""
     assert float(np.max(np.abs(_late(indirect["k1k2"], "s")))) <= IND.PSI
     assert float(np.max(np.abs(_late(indirect["pi"], "s")))) <= IND.PHI
 
     def err(n: str) -> float:
         return float(np.max(np.abs(_late(indirect[n], "e"))))
 
-    assert err("terminal") <= 0.2 * err("t1")
-    assert float(indirect["t1_sigma"]["theta_f_max"].max()) < float(indirect["t1"]["theta_f_max"].max())
+    assert err("terminal") <= 0.25 * err("t1")
 
 
-@pytest.mark.parametrize("name", ["t1", "it2"])
+@pytest.mark.parametrize("name", DIR.RUNS)
 def test_direct_tracks_and_learns(direct, name: str) -> None:
-    """Type 1 and IT2: max |e| over the last 5 s 2.0e-4 (both; asserted 5e-3 and 10x below the
-    frozen run's 3.6, where the pole falls), theta2 < 0 throughout and inside its bounds,
-    theta1 bounded, and IAE of the last 5 s / first 5 s = 5e-4 (asserted 0.1)."""
-    tr, frozen = direct[name], direct["t1_frozen"]
+    """Type 1 and IT2: max |e| over the last 5 s 1.7e-4 and 1.8e-4 (asserted 5e-3 and 10x
+    below the same FMUs run with gamma1 = gamma2 = 0 set at run time, where the pole falls),
+    theta2 < 0 throughout and inside its bounds, theta1 bounded, and IAE of the last 5 s /
+    first 5 s = 7e-4 (asserted 0.1)."""
+    tr, frozen = direct[name]
     err = float(np.max(np.abs(_late(tr, "e"))))
     assert err <= 5e-3 and 10 * err <= float(np.max(np.abs(_late(frozen, "e"))))
     lo, hi = DIR.THETA2_BOUNDS
@@ -391,4 +393,4 @@ def test_direct_tracks_and_learns(direct, name: str) -> None:
     assert 1.0 <= float(tr["theta1_max"].max()) <= DIR.THETA1_MAX
     assert float(tr["theta2_min"].min()) < -1.0 / DIR.B_GUESS - 1.0  # theta2 learned
     assert _iae(tr, 15.0, 20.0) <= 0.1 * _iae(tr, 0.0, 5.0)
-    assert np.all(frozen["theta1_max"] == 0.0)
+    assert np.all(frozen["theta1_max"] == 0.0) and np.all(frozen["theta2_min"] == -1 / DIR.B_GUESS)

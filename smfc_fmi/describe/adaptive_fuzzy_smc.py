@@ -108,7 +108,8 @@ def declare_estimate(c: Controller, name: str, firings: Firings,
     as theta_g' = gamma2 h_g s u reads u). See :func:`fuzzy_estimate`."""
     hs = _pair_of_firings(f"fuzzy_estimate[{name}].firings", firings)
     sides = [""] if len(hs) == 1 else ["_lo", "_hi"]
-    thetas = [c.state(f"theta_{name}{side}", initial, bounds, shape=(len(h),),
+    base = state_name(name)
+    thetas = [c.state(f"{base}{side}", initial, bounds, shape=(len(h),),
                       description=description or f"consequents of {name}{side} (6.28, 6.164)")
               for side, h in zip(sides, hs)]
     if len(hs) == 1:
@@ -121,6 +122,12 @@ def declare_estimate(c: Controller, name: str, firings: Firings,
     theta: Vec | tuple[Vec, Vec] = thetas[0] if len(thetas) == 1 else (thetas[0], thetas[1])
     return Estimate(c.signal(name, value, what), theta,
                     hs[0] if len(hs) == 1 else (hs[0], hs[1]))
+
+
+def state_name(name: str) -> str:
+    """The consequent state of estimate ``name``: theta_f for f_hat, theta_p for p_hat, ...
+    (theta_<name> without a trailing _hat; IT2: with _lo and _hi)."""
+    return f"theta_{name.removesuffix('_hat')}"
 
 
 def adapt_estimate(c: Controller, est: Estimate, driver: ExprLike,
@@ -155,9 +162,9 @@ def fuzzy_estimate(c: Controller, name: str, firings: Firings, driver: ExprLike,
                    eps: ExprLike = 0.0, description: str = "") -> Estimate:
     """Declare the adaptive estimate ``name`` = sum_i theta_i h_i and its consequent laws.
 
-    ``firings``: the normalised firings h of a type-1 system (state ``theta_<name>``, one
-    element per rule), or the pair (h_lo, h_hi) of an IT2 system (states ``theta_<name>_lo``
-    and ``theta_<name>_hi``; the value is the 0.5 (lower + upper) sum of 6.164, ``gamma``
+    ``firings``: the normalised firings h of a type-1 system (state ``theta_f`` for
+    ``name="f_hat"``, :func:`state_name`; one element per rule), or the pair (h_lo, h_hi) of
+    an IT2 system (states ``theta_f_lo`` and ``theta_f_hi``; the value is the 0.5 (lower + upper) sum of 6.164, ``gamma``
     may be a pair (gamma_lo, gamma_hi), 6.170). Each law is theta' = gamma h driver
     (- sigma gamma theta, - eps gamma |s| theta), forward Euler, clipped to ``bounds``
     (shared or per element). ``eps`` needs ``s``.
