@@ -19,7 +19,7 @@ from smfc_fmi.backends.fixed import formats, q_raw
 from smfc_fmi.build import cffi_build
 from smfc_fmi.reference import ReferenceController
 from smfc_fmi.sim.loop import Trajectory
-from smfc_fmi.sim.run import cosimulate
+from smfc_fmi.sim.run import cosimulate, sil
 
 T = 0.01
 G0, G_MAX = 0.2, 3.0
@@ -278,10 +278,9 @@ def _random_inputs(n: int) -> list[list[float]]:
 
 
 @pytest.fixture(scope="module")
-def builds(tmp_path_factory: pytest.TempPathFactory) -> dict:
-    root = tmp_path_factory.mktemp("every_block")
-    return {n: cffi_build.build_controller(EVERY, n, build_root=root)
-            for n in ("float64", "float32", "q16.16")}
+def builds() -> dict:
+    """The three builds of EVERY (from the build cache when it holds them)."""
+    return {n: cffi_build.build_controller(EVERY, n) for n in ("float64", "float32", "q16.16")}
 
 
 @pytest.mark.c
@@ -394,3 +393,20 @@ def test_direct_tracks_and_learns(direct, name: str) -> None:
     assert float(tr["theta2_min"].min()) < -1.0 / DIR.B_GUESS - 1.0  # theta2 learned
     assert _iae(tr, 15.0, 20.0) <= 0.1 * _iae(tr, 0.0, 5.0)
     assert np.all(frozen["theta1_max"] == 0.0) and np.all(frozen["theta2_min"] == -1 / DIR.B_GUESS)
+
+
+@pytest.mark.c
+def test_claims_hold_in_fixed_point() -> None:
+    """The q16.16 controllers against the plant FMU (SIL): indirect t1 max |e| over the last
+    5 s 7.3e-4, g_hat >= G0 and theta_g on its floor to within one LSB of its format (Q value
+    0.0999999996); direct IT2 1.8e-4 with theta2 in its bounds."""
+    run = IND.EXPERIMENT.run("t1")
+    tr, _ = sil(run, run.controller.lower(), "q16.16", log=lambda *_: None)
+    assert float(np.max(np.abs(_late(tr, "e")))) <= 2e-3
+    assert float(tr["g_hat_out"].min()) >= IND.G0
+    assert float(tr["theta_g_min"].min()) == pytest.approx(IND.G0, abs=2.0**-16)
+    run = DIR.EXPERIMENT.run("it2")
+    tr, _ = sil(run, run.controller.lower(), "q16.16", log=lambda *_: None)
+    assert float(np.max(np.abs(_late(tr, "e")))) <= 5e-3
+    lo, hi = DIR.THETA2_BOUNDS
+    assert lo <= float(tr["theta2_min"].min()) and float(tr["theta2_max"].max()) <= hi

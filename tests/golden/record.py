@@ -14,6 +14,7 @@ load_spec`` as ``smfc run`` does), every run of it, and every numeric of
 ``smfc_fmi.backends.NUMERICS`` (float64, float32, q16.16) that the run's plan supports,
 decided as ``smfc run`` decides it: ``smfc_fmi.sim.run.unsupported(plan, numeric) is None``.
 Keys are ``"<example stem>/<run name>/<numeric>"``, e.g. ``"it2_pendulum/it2_adaptive/q16.16"``.
+An example listed in ``ONLY_RUNS`` is recorded for those runs only.
 
 ``sil`` entries: one SIL closed loop per key
 -------------------------------------------
@@ -77,7 +78,11 @@ if str(ROOT) not in sys.path:  # run as a script: import smfc_fmi from this tree
     sys.path.insert(0, str(ROOT))
 
 DIGESTS = Path(__file__).resolve().parent / "digests.json"
-EXAMPLES = ("pendulum_fuzzy_gain.py", "it2_pendulum.py", "mamdani_pendulum.py", "terminal_smc.py")
+EXAMPLES = ("pendulum_fuzzy_gain.py", "it2_pendulum.py", "mamdani_pendulum.py", "terminal_smc.py",
+            "indirect_adaptive_fuzzy.py", "direct_adaptive_fuzzy.py")
+#: examples whose golden entries are only some of their runs (the others are variants of the
+#: same blocks; recording all would multiply the 20 s closed loops): example -> run names
+ONLY_RUNS = {"indirect_adaptive_fuzzy.py": ("t1",), "direct_adaptive_fuzzy.py": ("it2",)}
 #: cycles are counted on the first PROFILE_STEPS steps (tests/test_target.py's count)
 PROFILE_STEPS = 1500
 TARGET_FIELDS = (
@@ -140,6 +145,8 @@ def cases() -> tuple[dict[str, tuple[str, str, str]], dict[str, str]]:
     skipped: dict[str, str] = {}
     for example in EXAMPLES:
         for run in experiment(example).runs:
+            if run.name not in ONLY_RUNS.get(example, (run.name,)):
+                continue
             plan = run.controller.lower()
             for numeric in ALL_NUMERICS:
                 why = unsupported(plan, numeric)
