@@ -81,8 +81,9 @@ DIGESTS = Path(__file__).resolve().parent / "digests.json"
 EXAMPLES = ("pendulum_fuzzy_gain.py", "it2_pendulum.py", "mamdani_pendulum.py", "terminal_smc.py",
             "indirect_adaptive_fuzzy.py", "direct_adaptive_fuzzy.py")
 #: examples whose golden entries are only some of their runs (the others are variants of the
-#: same blocks; recording all would multiply the 20 s closed loops): example -> run names
-ONLY_RUNS = {"indirect_adaptive_fuzzy.py": ("t1",), "direct_adaptive_fuzzy.py": ("it2",)}
+#: same blocks; recording all would multiply the 20 s closed loops and their emulated target
+#: runs, 20 to 80 s each): example -> run names
+ONLY_RUNS = {"indirect_adaptive_fuzzy.py": ("t1",), "direct_adaptive_fuzzy.py": ("t1",)}
 #: cycles are counted on the first PROFILE_STEPS steps (tests/test_target.py's count)
 PROFILE_STEPS = 1500
 TARGET_FIELDS = (
