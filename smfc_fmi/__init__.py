@@ -8,7 +8,10 @@ The public API, ``import smfc_fmi as sf``:
   ``sf.Gaussian``, ``sf.IT2GaussianMean``, ...), the expression helpers (``sf.abs_``,
   ``sf.sign``, ``sf.sat``, ``sf.sin``, ...), ``sf.adaptive_gain``, ``sf.parameter_estimates``,
   ``sf.linear_surface``, ``sf.surface_coefficients``, ``sf.integral_surface``,
-  ``sf.switching``, experiments (``sf.Experiment``, ``sf.Run``, ``sf.Plant``);
+  ``sf.switching``, the Chapter 6 adaptive laws (``sf.fuzzy_estimate``,
+  ``sf.indirect_adaptive_fuzzy_smc``, ``sf.direct_adaptive_fuzzy_smc``,
+  ``sf.fuzzy_switching_gains``, ``sf.pi_switching``, ``sf.terminal_adaptive_fuzzy_smc``, ...),
+  experiments (``sf.Experiment``, ``sf.Run``, ``sf.Plant``);
 - the plan and the errors: ``sf.Plan``, ``sf.DescriptionError``, ``sf.BuildError``,
   ``sf.SimulationError``, ``sf.SmfcError``;
 - doing: ``sf.write_c(plan, numeric, out_dir)``, ``sf.build_fmu(plan, path, fmi=2|3,

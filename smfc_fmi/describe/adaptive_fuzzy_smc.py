@@ -99,7 +99,6 @@ def consequent_rate(theta: Vec, firings: Vec, driver: ExprLike, gamma: ExprLike,
     return rate
 
 
-
 def declare_estimate(c: Controller, name: str, firings: Firings,
                      initial: float | Sequence[float], bounds: tuple[Any, Any],
                      description: str = "") -> Estimate:
@@ -164,10 +163,10 @@ def fuzzy_estimate(c: Controller, name: str, firings: Firings, driver: ExprLike,
 
     ``firings``: the normalised firings h of a type-1 system (state ``theta_f`` for
     ``name="f_hat"``, :func:`state_name`; one element per rule), or the pair (h_lo, h_hi) of
-    an IT2 system (states ``theta_f_lo`` and ``theta_f_hi``; the value is the 0.5 (lower + upper) sum of 6.164, ``gamma``
-    may be a pair (gamma_lo, gamma_hi), 6.170). Each law is theta' = gamma h driver
-    (- sigma gamma theta, - eps gamma |s| theta), forward Euler, clipped to ``bounds``
-    (shared or per element). ``eps`` needs ``s``.
+    an IT2 system (states ``theta_f_lo`` and ``theta_f_hi``; the value is the 0.5 (lower +
+    upper) sum of 6.164, ``gamma`` may be a pair (gamma_lo, gamma_hi), 6.170). Each law is
+    theta' = gamma h driver (- sigma gamma theta, - eps gamma |s| theta), forward Euler,
+    clipped to ``bounds`` (shared or per element). ``eps`` needs ``s``.
     """
     est = declare_estimate(c, name, firings, initial, bounds, description)
     adapt_estimate(c, est, driver, gamma, s=s, sigma=sigma, eps=eps)
