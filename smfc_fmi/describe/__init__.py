@@ -1,6 +1,16 @@
 """The description layer: validated, immutable building blocks of a controller."""
 
 from .adaptive import adaptive_gain, parameter_estimates
+from .adaptive_fuzzy_smc import (
+    direct_adaptive_fuzzy_smc,
+    fuzzy_estimate,
+    fuzzy_switching_gains,
+    indirect_adaptive_fuzzy_smc,
+    pi_switching,
+    terminal_adaptive_fuzzy_smc,
+    terminal_surface,
+    zero_mf,
+)
 from .automaton import automaton_smc
 from .controller import Controller
 from .expr import (
@@ -85,4 +95,7 @@ __all__ = [
     "round_", "spow", "where",
     "Vec", "dot", "matvec", "norm", "sum_", "vector",
     "FEL", "fel_it2", "antecedent_tuning", "derivative",
+    "direct_adaptive_fuzzy_smc", "fuzzy_estimate", "fuzzy_switching_gains",
+    "indirect_adaptive_fuzzy_smc", "pi_switching", "terminal_adaptive_fuzzy_smc",
+    "terminal_surface", "zero_mf",
 ]
