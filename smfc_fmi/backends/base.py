@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .. import catalog
-from ..elements import cident
+from ..elements import caccess, cident
 from ..ir import Alias, Commit, FuzzyEval, Let, OutputIR, StepIR, Val
 from ..ir import lower as lower_ir
 from ..plan import FuzzySystem, Plan, Quantity
@@ -104,8 +104,9 @@ MEMBER_KINDS = ("in", "param", "state")
 
 def c_name(v: Val) -> str:
     """C text of a named value (not a literal): a struct member reads a vector element as
-    ``self->x.w[3]``, a local value of an element is named ``sig_w_3``, ``n_w_3``."""
-    return ACCESS[v.kind].format(v.name if v.kind in MEMBER_KINDS else cident(v.name))
+    ``self->x.w[3]`` (a matrix element ``self->x.P[0][1]``), a local value of an element is
+    named ``sig_w_3``, ``n_w_3``."""
+    return ACCESS[v.kind].format(caccess(v.name) if v.kind in MEMBER_KINDS else cident(v.name))
 
 
 def domain_check(op: catalog.Op, arg: str, sfx: str) -> Line:

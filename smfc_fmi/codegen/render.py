@@ -16,7 +16,7 @@ from typing import Any
 from .. import catalog
 from ..backends import Backend, get
 from ..backends.base import Line, Printer, comment
-from ..elements import cident
+from ..elements import caccess, cident
 from ..errors import DescriptionError
 from ..ir import FuzzyEval, StepIR
 from ..paths import runtime_dir
@@ -191,7 +191,7 @@ def context(plan: Plan, backend: Backend) -> dict[str, Any]:
         "states": [p.member(q, "state") for q in plan.states],
         "outputs": outputs, "signals": signals, "systems": list(systems.values()),
         "updates": _updates(p, ir), "commits": [p.commit(c) for c in ir.commits],
-        "nonfinite": p.nonfinite([o.name for o in plan.outputs]),  # (statements, condition)
+        "nonfinite": p.nonfinite([caccess(o.name) for o in plan.outputs]),  # (statements, condition)
         "headers": backend.step_headers(plan, ext),
         "uses_self": bool(plan.uses("param") or plan.uses("state") or plan.updates),
         "uses_in": bool(plan.uses("in")),

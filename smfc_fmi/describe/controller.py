@@ -32,6 +32,7 @@ from .checks import finite, identifier, interval, positive
 from .expr import Expr, ExprLike, FuzzyCall, Ref, _wrap, find_unlowerable
 from .fuzzy import FuzzySystem
 from .lower import lower
+from .matrix import Mat
 from .vector import Vec
 
 DISCRETISATIONS = catalog.DISCRETISATIONS
@@ -67,32 +68,36 @@ class Controller:
                                    f"{self._reserved[name]}")
         return name
 
-    def _free_vector(self, kind: str, name: str, n: int) -> None:
-        """Check that vector ``name`` of n elements clashes with no declared name."""
+    def _free_vector(self, kind: str, name: str, dims: tuple[int, ...]) -> None:
+        """Check that array ``name`` of shape ``dims`` clashes with no declared name."""
         self._free(kind, name)
-        for i in range(n):
+        for i in _positions(dims):
             c = cident(element(name, i))
             if c in self._names:
                 raise DescriptionError(f"{kind}.name", name, f"its element {element(name, i)} "
                                        f"would have the C name of the {self._names[c]} {c}")
 
     def _declare(self, kind: str, name: str, shape: object, into: list,
-                 make: Callable[[str, int | None], Any]) -> Ref | Vec:
-        """Declare a scalar (``shape`` None) or the n elements of a vector, each item built by
-        ``make(name, i)`` (i None for a scalar; every item is validated before any is kept)."""
+                 make: Callable[[str, Any], Any]) -> Ref | Vec | Mat:
+        """Declare a scalar (``shape`` None) or the elements of a vector or matrix, each item
+        built by ``make(name, i)`` (i None for a scalar, the index or (row, column) of an
+        element; every item is validated before any is kept)."""
         ref = {"input": "in", "parameter": "param", "state": "state", "signal": "sig"}[kind]
         if shape is None:
             self._free(kind, name)
             self._add(kind, name, into, make(name, None))
             return Ref(ref, name)
-        n = _length(f"{kind}[{name}].shape", shape)
-        self._free_vector(kind, name, n)
-        items = [make(element(name, i), i) for i in range(n)]
+        dims = _dims(f"{kind}[{name}].shape", shape)
+        self._free_vector(kind, name, dims)
+        items = [make(element(name, i), i) for i in _positions(dims)]
         self._names[name] = kind
-        for i, item in enumerate(items):
+        for i, item in zip(_positions(dims), items):
             self._add(kind, element(name, i), into, item)
             self._reserved[cident(element(name, i))] = element(name, i)
-        return Vec([Ref(ref, element(name, i)) for i in range(n)], name)
+        if len(dims) == 2:
+            return Mat([[Ref(ref, element(name, (i, j))) for j in range(dims[1])]
+                        for i in range(dims[0])], name)
+        return Vec([Ref(ref, element(name, i)) for i in range(dims[0])], name)
 
     def _add(self, kind: str, name: str, into: list, item: object) -> None:
         """Register a fully validated declaration (nothing is kept from a failed one)."""
@@ -105,7 +110,7 @@ class Controller:
 
     def input(self, name: str, start: float | Sequence[float] = 0.0,
               range: tuple[Any, Any] | None = None, unit: str = "", description: str = "",
-              shape: int | tuple[int] | None = None) -> Any:
+              shape: int | tuple[int, ...] | None = None) -> Any:
         """A measurement or reference sampled at each step; ``range`` is its declared range
         (a vector: ``shape=(n,)``, see the module docstring)."""
         n = _shape(f"input[{name}]", shape, start, *(range or ()))
@@ -147,7 +152,7 @@ class Controller:
 
     def state(self, name: str, initial: float | Sequence[float], bounds: tuple[Any, Any],
               unit: str = "", description: str = "",
-              shape: int | tuple[int] | None = None) -> Any:
+              shape: int | tuple[int, ...] | None = None) -> Any:
         """A controller state (e.g. an adaptive gain); ``bounds`` are enforced after each
         update (a vector: ``shape=(n,)``, bounds shared or per element)."""
         pair = bounds if isinstance(bounds, (tuple, list)) and len(bounds) == 2 else ()
@@ -164,7 +169,12 @@ class Controller:
 
     def signal(self, name: str, expr: Any, description: str = "") -> Any:
         """A named intermediate signal (sliding variable, gain, control term, ...); a vector
-        expression (or a list of expressions) gives a vector signal."""
+        expression (or a list of expressions) gives a vector signal, a matrix one a matrix."""
+        if isinstance(expr, Mat):
+            es2 = {ix: self._checked(f"signal[{element(name, ix)}]", e)
+                   for ix, e in expr.elements()}
+            return self._declare("signal", name, expr.shape, self.signals,
+                                 lambda el, i: (el, es2[i], description))
         if isinstance(expr, (Vec, list)):
             vec = expr if isinstance(expr, Vec) else Vec(expr, field=f"signal[{name}]")
             es = [self._checked(f"signal[{element(name, i)}]", e) for i, e in enumerate(vec)]
@@ -184,7 +194,15 @@ class Controller:
         (forward Euler, the discretisation of every continuous law in the book);
         ``method="assign"``: x_{k+1} = clip(rate_k, bounds) -- ``rate`` is the next value
         (unit delays x_{k+1} = s_k, discrete laws u(k+1) = u(k) + du(k)). A vector state
-        takes a vector law of its length (or a scalar, the same for every element)."""
+        takes a vector law of its length (or a scalar, the same for every element), a matrix
+        state a matrix law of its shape (or what broadcasts to it: a scalar, a row)."""
+        if isinstance(state, Mat):
+            if self._names.get(state.name) != "state":
+                raise DescriptionError("update.state", state.text(), "is not a declared state")
+            laws = Mat.apply(lambda _, r: r, (state, rate), f"update[{state.name}].rate")
+            for (_, x), (_, law) in zip(state.elements(), laws.elements()):
+                self.update(x, law, method, description)
+            return
         if isinstance(state, Vec):
             if self._names.get(state.name) != "state":
                 raise DescriptionError("update.state", state.text(), "is not a declared state")
@@ -206,7 +224,15 @@ class Controller:
 
     def output(self, name: str, expr: Any, unit: str = "", description: str = "") -> None:
         """A value the controller emits each step; a vector expression gives the outputs
-        ``name[0]`` ... ``name[n-1]``."""
+        ``name[0]`` ... ``name[n-1]``, a matrix one ``name[i,j]``."""
+        if isinstance(expr, Mat):
+            identifier("output.name", name)
+            kind = self._names.get(name)
+            if kind is not None and expr.name != name:
+                raise DescriptionError("output.name", name, f"already used by a {kind}")
+            for ix, e in expr.elements():
+                self.output(element(name, ix), e, unit, description)
+            return
         if isinstance(expr, Vec):
             identifier("output.name", name)
             kind = self._names.get(name)
@@ -260,35 +286,56 @@ class Controller:
         return lower(self)
 
 
-def _length(field: str, shape: object) -> int:
-    """n of a vector shape ``(n,)`` (or ``n``), 1 <= n <= MAX_ELEMENTS."""
-    n = shape[0] if isinstance(shape, tuple) and len(shape) == 1 else shape
-    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_ELEMENTS:
-        raise DescriptionError(field, shape, f"a vector shape is (n,) with 1 <= n <= {MAX_ELEMENTS} "
-                               "(matrices: use one vector per row and sf.matvec)")
-    return n
+def _dims(field: str, shape: object) -> tuple[int, ...]:
+    """The dimensions of an array shape: ``(n,)`` (or ``n``) for a vector, ``(n, m)`` for a
+    matrix, each >= 1, at most MAX_ELEMENTS elements in all."""
+    dims = shape if isinstance(shape, tuple) else (shape,)
+    if (not 1 <= len(dims) <= 2 or any(isinstance(n, bool) or not isinstance(n, int) or n < 1
+                                       for n in dims) or math.prod(dims) > MAX_ELEMENTS):
+        raise DescriptionError(field, shape, "a shape is (n,) for a vector or (n, m) for a "
+                               f"matrix, n, m >= 1, at most {MAX_ELEMENTS} elements")
+    return dims
 
 
-def _shape(field: str, shape: object, *values: object) -> int | tuple[int] | None:
-    """The declared shape: ``shape`` or the length of the sequences among ``values`` (None for
-    a scalar); every sequence must have that length."""
-    lengths = {len(v) for v in values if isinstance(v, (list, tuple))}
-    if shape is None and not lengths:
+def _positions(dims: tuple[int, ...]) -> list[Any]:
+    """The element positions of a shape in row-major order: i of a vector, (i, j) of a matrix."""
+    if len(dims) == 1:
+        return list(range(dims[0]))
+    return [(i, j) for i in range(dims[0]) for j in range(dims[1])]
+
+
+def _value_shape(v: object) -> tuple[int, ...] | None:
+    """(n,) of a sequence of numbers, (n, m) of a list of rows, None for a number."""
+    if not isinstance(v, (list, tuple)):
         return None
-    n = _length(f"{field}.shape", shape if shape is not None else max(lengths))
-    bad = lengths - {n}
+    if v and all(isinstance(r, (list, tuple)) for r in v):
+        return (len(v), *sorted({len(r) for r in v}, reverse=True))
+    return (len(v),)
+
+
+def _shape(field: str, shape: object, *values: object) -> tuple[int, ...] | None:
+    """The declared shape: ``shape`` or that of the sequences among ``values`` (None for a
+    scalar); every sequence must have that shape."""
+    found = {vs for vs in map(_value_shape, values) if vs is not None}
+    if shape is None and not found:
+        return None
+    dims = _dims(f"{field}.shape", shape if shape is not None else max(found, key=len))
+    bad = found - {dims}
     if bad:
         raise DescriptionError(field, sorted(bad), f"a sequence of values must have one per "
-                               f"element ({n})")
-    return n
+                               f"element (shape {dims})")
+    return dims
 
 
-def _each(value: Any, i: int | None) -> Any:
-    """Element i of a value that is shared (a number) or given per element (a sequence)."""
-    return value[i] if i is not None and isinstance(value, (list, tuple)) else value
+def _each(value: Any, i: Any) -> Any:
+    """Element i (an index, or (row, column)) of a value that is shared (a number) or given
+    per element (a sequence, or a list of rows)."""
+    if i is None or not isinstance(value, (list, tuple)):
+        return value
+    return value[i[0]][i[1]] if isinstance(i, tuple) else value[i]
 
 
-def _pair(pair: Any, i: int | None) -> Any:
+def _pair(pair: Any, i: Any) -> Any:
     """Element i of a (lo, hi) pair whose ends are shared or per element (a malformed pair
     as it is, for the interval check to report)."""
     if i is None or not isinstance(pair, (tuple, list)) or len(pair) != 2:

@@ -45,10 +45,13 @@ def _wrap(x: object, field: str = "expression") -> Expr:
 
 
 class Shaped:
-    """A vector of expressions (:class:`smfc_fmi.describe.vector.Vec`): the operators of
+    """A vector (:class:`smfc_fmi.describe.vector.Vec`) or a matrix
+    (:class:`smfc_fmi.describe.matrix.Mat`) of expressions: the operators of
     :class:`Expr` defer to it (``2 * v``, ``s * v``), the ``sf.*`` functions map over it."""
 
     __slots__ = ()
+    #: 1 for vectors, 2 for matrices: an operation on both is resolved by the higher rank
+    rank = 1
 
     @classmethod
     def apply(cls, fn: Callable[..., Expr], args: tuple[object, ...], field: str) -> Any:
@@ -57,7 +60,9 @@ class Shaped:
 
 
 def _shaped(args: tuple[object, ...]) -> type[Shaped] | None:
-    return next((type(a) for a in args if isinstance(a, Shaped)), None)
+    """The array type (of the highest rank) among ``args``, None if all are scalars."""
+    return max((type(a) for a in args if isinstance(a, Shaped)), key=lambda t: t.rank,
+               default=None)
 
 
 class Expr:

@@ -26,7 +26,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from ..errors import DescriptionError
-from .expr import Expr, Shaped, _wrap, maximum, sqrt
+from .expr import Expr, Shaped, _shaped, _wrap, maximum, sqrt
 
 #: the orders of :func:`norm`
 NORM_ORDS = (1, 2, math.inf)
@@ -99,11 +99,13 @@ class Vec(Shaped):
         return Vec([fn(*(a.items[i] if isinstance(a, Vec) else a for a in args))
                     for i in range(n)])
 
-    def _zip(self, o: object, fn: Callable[[Any, Any], Any], sym: str, reflected: bool) -> Vec:
-        if not isinstance(o, (Vec, Expr)):
+    def _zip(self, o: object, fn: Callable[[Any, Any], Any], sym: str, reflected: bool) -> Any:
+        if not isinstance(o, (Shaped, Expr)):
             _wrap(o, f"operand of {sym}")  # a number (kept: ** 2 is an exact power)
         args = (o, self) if reflected else (self, o)
-        return self.apply(fn, args, f"operand of {sym}")
+        kind = _shaped(args)  # a matrix operand broadcasts this vector over its rows
+        assert kind is not None
+        return kind.apply(fn, args, f"operand of {sym}")
 
     def __add__(self, o: object) -> Vec:
         return self._zip(o, operator.add, "+", False)
@@ -164,11 +166,11 @@ class Vec(Shaped):
     def __abs__(self) -> Vec:
         return Vec([abs(x) for x in self.items])
 
-    def __matmul__(self, o: object) -> Expr:
-        return dot(self, o)
+    def __matmul__(self, o: object) -> Any:
+        return NotImplemented if isinstance(o, Shaped) and o.rank > 1 else dot(self, o)
 
-    def __rmatmul__(self, o: object) -> Expr:
-        return dot(o, self)
+    def __rmatmul__(self, o: object) -> Any:
+        return NotImplemented if isinstance(o, Shaped) and o.rank > 1 else dot(o, self)
 
     def __bool__(self) -> bool:
         raise DescriptionError(f"vector {self.label}", "truth value", "a vector has no truth "
