@@ -63,6 +63,8 @@ from .mf import (
     Trapezoid,
     Triangle,
 )
+from .least_squares import LeastSquares, least_squares_law
+from .matrix import Mat, matmul, matrix, outer, trace, transpose
 from .references import sinusoid
 from .smc import integral_surface, linear_surface, surface_coefficients, switching
 from .vector import Vec, dot, matvec, norm, sum_, vector
@@ -81,4 +83,5 @@ __all__ = [
     "atan2", "eq", "floor", "ge", "gt", "le", "log", "lt", "ne", "pow", "power", "quantise",
     "round_", "spow", "where",
     "Vec", "dot", "matvec", "norm", "sum_", "vector",
+    "LeastSquares", "least_squares_law", "Mat", "matmul", "matrix", "outer", "trace", "transpose",
 ]
