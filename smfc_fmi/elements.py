@@ -3,8 +3,9 @@
 A vector ``w`` of n elements is n scalar quantities (or signals, or outputs) of the plan named
 ``w[0]`` ... ``w[n-1]``: 0-based, consecutive in their section and so with consecutive value
 references. A small matrix ``P`` of n x m elements is named ``P[0,0]``, ``P[0,1]`` ...
-``P[n-1,m-1]`` (row-major, the structured naming convention's ``name[i,j]``). Nothing else of the plan knows about arrays: every layer that reads scalars reads
-the elements unchanged, and one lowering serves every numeric. The element name is
+``P[n-1,m-1]`` (row-major, the structured naming convention's ``name[i,j]``). Nothing else
+of the plan knows about arrays: every layer that reads scalars reads the elements unchanged,
+and one lowering serves every numeric. The element name is
 
 * the FMI variable name (the structured naming convention, FMI 2 and FMI 3) and the CSV column;
 * in :func:`caccess` form the C access of a member of the instance, input or output struct

@@ -18,8 +18,8 @@ from ..paths import templates_dir
 def struct_members(members: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     """The members of a generated struct from its quantities (dicts with ``name`` and
     ``comment``), in order: a scalar as it is, the elements ``w[0]`` ... ``w[n-1]`` of a vector
-    as one array member ``w[n]``, those of an n x m matrix as ``P[n][m]`` (their comment once when they share it, else each distinct
-    one in element order)."""
+    as one array member ``w[n]``, those of an n x m matrix as ``P[n][m]`` (their comment once
+    when they share it, else each distinct one in element order)."""
     out: list[dict[str, Any]] = []
     k = 0
     for base, shape in shapes("struct", [m["name"] for m in members]):

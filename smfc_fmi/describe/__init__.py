@@ -49,6 +49,8 @@ from .fuzzy_blocks import (
     incremental_fuzzy_smc,
     table_4_4_system,
 )
+from .least_squares import LeastSquares, least_squares_law
+from .matrix import Mat, matmul, matrix, outer, trace, transpose
 from .mf import (
     Bell,
     Gaussian,
@@ -63,8 +65,6 @@ from .mf import (
     Trapezoid,
     Triangle,
 )
-from .least_squares import LeastSquares, least_squares_law
-from .matrix import Mat, matmul, matrix, outer, trace, transpose
 from .references import sinusoid
 from .smc import integral_surface, linear_surface, surface_coefficients, switching
 from .vector import Vec, dot, matvec, norm, sum_, vector
