@@ -251,12 +251,19 @@ def test_fmu_with_element_variables_matches_reference(version: int, tmp_path) ->
     assert md.variableNamingConvention == "structured"
     const = {"e": 0.3, "x[0]": 0.5, "x[1]": -1.5, "x[2]": 1.0, "x[3]": 0.25, "theta[1]": 0.75}
     names = PLAN.names("outputs")
-    res = fmpy.simulate_fmu(str(path), stop_time=0.5, output_interval=0.01, start_values=const,
-                            output=names)
+    start: dict = const
+    if version == 3:  # native arrays: x, theta, w_out ... are one variable each
+        start = {"e": 0.3, "x": [0.5, -1.5, 1.0, 0.25], "theta": [THETA[0], 0.75, *THETA[2:]]}
+        assert [(v.name, [d.start for d in v.dimensions]) for v in md.modelVariables
+                if v.name in ("x", "mv", "w")] == [("x", [4]), ("mv", [2]), ("w", [4])]
+    res = fmpy.simulate_fmu(str(path), stop_time=0.5, output_interval=0.01, start_values=start,
+                            output=list(dict.fromkeys(n.split("[")[0] for n in names))
+                            if version == 3 else names)
     ref = ReferenceController(PLAN.with_parameters(**{"theta[1]": 0.75}))
     u = [const[n] for n in PLAN.names("inputs")]
     want = np.array([ref.step(u)[0] for _ in range(len(res))])
-    got = np.array([[row[n] for n in names] for row in res])
+    got = np.array([[row[n] for n in names] for row in res]) if version == 2 else np.array(
+        [np.concatenate([np.ravel(row[f]) for f in res.dtype.names[1:]]) for row in res])
     assert len(res) == 51
     np.testing.assert_array_equal(got, want)
 

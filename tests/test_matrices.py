@@ -175,6 +175,7 @@ def test_fixed_point_within_stated_bound(builds) -> None:
 @pytest.mark.c
 @pytest.mark.parametrize("version", [2, 3])
 def test_fmu_matrix_elements_match_reference(version: int, tmp_path) -> None:
+    """FMI 2: one scalar per element (A[1,0]); FMI 3: native arrays (A with two Dimensions)."""
     import fmpy
     from fmpy.validation import validate_fmu
 
@@ -182,11 +183,76 @@ def test_fmu_matrix_elements_match_reference(version: int, tmp_path) -> None:
     assert validate_fmu(str(path)) == []
     md = fmpy.read_model_description(str(path))
     assert md.variableNamingConvention == "structured"
-    assert "A[1,0]" in [v.name for v in md.modelVariables]
-    const = {"x[0]": 0.5, "x[1]": -0.5, "A[0,1]": 1.5}
+    var = {v.name: v for v in md.modelVariables}
     names = PLAN.names("outputs")
-    res = fmpy.simulate_fmu(str(path), stop_time=0.2, output_interval=0.01, start_values=const,
-                            output=names)
+    a = [[1.0, 1.5], [3.0, 4.0]]
+    if version == 2:
+        assert "A[1,0]" in var and "A" not in var
+        start: dict = {"x[0]": 0.5, "x[1]": -0.5, "A[0,1]": 1.5}
+        outs = names
+    else:
+        assert [d.start for d in var["A"].dimensions] == [2, 2] and "A[1,0]" not in var
+        assert var["P"].start == "1.0 0.0 0.0 1.0" and var["A"].min == "-5.0"
+        start = {"x": [0.5, -0.5], "A": [x for r in a for x in r]}  # row-major
+        outs = ["tr", "S", "col", "vm", "row", "P_out"]
+    res = fmpy.simulate_fmu(str(path), stop_time=0.2, output_interval=0.01, start_values=start,
+                            output=outs)
     ref = ReferenceController(PLAN.with_parameters(**{"A[0,1]": 1.5}))
     want = np.array([ref.step([0.5, -0.5])[0] for _ in range(len(res))])
-    np.testing.assert_array_equal(np.array([[row[n] for n in names] for row in res]), want)
+    got = np.array([np.concatenate([np.ravel(row[f]) for f in outs]) for row in res])
+    np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.c
+def test_fmi3_array_access_by_nvalues(tmp_path) -> None:
+    """fmi3Get/SetFloat64 of an array take its size in nValues; an element's own value
+    reference, a wrong nValues or one element out of bounds are errors that change nothing."""
+    import fmpy
+    from fmpy.fmi3 import FMU3Slave
+
+    path = build_controller_fmu(PLAN, tmp_path / "arr.fmu", fmi_version=3)
+    md = fmpy.read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=fmpy.extract(str(path)),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="a")
+    fmu.instantiate()
+    try:
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        assert fmu.getFloat64([vr["A"]], nValues=4) == [1.0, 2.0, 3.0, 4.0]
+        assert fmu.getFloat64([vr["tr"], vr["P"]], nValues=5) == [5.0, 1.0, 0.0, 0.0, 1.0]
+        fmu.setFloat64([vr["A"]], [0.5, 1.0, 1.5, 2.0])
+        for bad in (lambda: fmu.getFloat64([vr["A"] + 1], nValues=1),
+                    lambda: fmu.getFloat64([vr["A"]], nValues=1),
+                    lambda: fmu.setFloat64([vr["A"]], [1.0, 1.0, 1.0, 99.0])):
+            with pytest.raises(Exception, match="status 3"):
+                bad()
+        assert fmu.getFloat64([vr["A"]], nValues=4) == [0.5, 1.0, 1.5, 2.0]
+        fmu.terminate()
+    finally:
+        fmu.freeInstance()
+
+
+@pytest.mark.c
+def test_python_master_reads_fmi3_arrays_by_element_names() -> None:
+    """FmuComponent on the FMI 3 FMU (arrays) and on the FMI 2 FMU (scalars), the same inputs
+    and a start value of one element: the same outputs bit for bit."""
+    from smfc_fmi.build.fmu import controller_fmu
+    from smfc_fmi.sim.fmu_component import FmuComponent
+
+    comps = [FmuComponent(controller_fmu(PLAN, "float64", v), f"m{v}",
+                          start_values={"A[1,0]": -1.0}) for v in (2, 3)]
+    try:
+        assert comps[1].inputs == ["x[0]", "x[1]"] and comps[1].outputs[1] == "S[0,0]"
+        names = PLAN.names("outputs")
+        for k, u in enumerate(_inputs(50)):
+            ys = []
+            for c in comps:
+                c.set({"x[0]": u[0], "x[1]": u[1]})
+                ys.append(c.get(names))
+                c.do_step(k * 0.01, 0.01)
+            assert ys[0] == ys[1]
+        assert comps[1].get(["A[1,0]", "A[0,0]"]) == [-1.0, 1.0]
+    finally:
+        for c in comps:
+            c.close()

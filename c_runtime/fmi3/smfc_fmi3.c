@@ -40,13 +40,15 @@ static void *zalloc(size_t n, size_t size)
     return calloc(n, size);
 }
 
-/* nValues must equal nValueReferences: every variable is a scalar (c may be NULL: the core
- * refuses a NULL instance, and logs nothing for it) */
-static int bad_shape(smfc_fmu *c, const char *fn, size_t nvr, size_t nvalues, const void *values)
+/* nValues must be the number of values of the variables: one per scalar, the size of each
+ * array (c may be NULL: the core refuses a NULL instance, and logs nothing for it) */
+static int bad_shape(smfc_fmu *c, const char *fn, const fmi3ValueReference vr[], size_t nvr,
+                     size_t nvalues, const void *values)
 {
-    if (nvr != nvalues) {
-        (void)smfc_fmu_fail(c, "%s: nValues = %lu but nValueReferences = %lu (all variables are "
-                               "scalars)", fn, (unsigned long)nvalues, (unsigned long)nvr);
+    const size_t want = smfc_fmu_value_count(vr, nvr);
+    if (want != nvalues) {
+        (void)smfc_fmu_fail(c, "%s: nValues = %lu but the %lu value references take %lu values",
+                            fn, (unsigned long)nvalues, (unsigned long)nvr, (unsigned long)want);
         return 1;
     }
     if (nvr > 0 && values == NULL) {
@@ -235,7 +237,7 @@ fmi3Status fmi3Reset(fmi3Instance instance)
                   size_t nValueReferences, CONST T values[], size_t nValues)                  \
     {                                                                                         \
         smfc_fmu *c = CORE(instance);                                                         \
-        if (bad_shape(c, #fn, nValueReferences, nValues, values)) {                           \
+        if (bad_shape(c, #fn, valueReferences, nValueReferences, nValues, values)) {          \
             return fmi3Error;                                                                 \
         }                                                                                     \
         return ERR(core_fn(c, #fn, valueReferences, nValueReferences, F64, F32));             \

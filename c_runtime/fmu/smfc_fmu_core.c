@@ -20,6 +20,15 @@ const char *const smfc_fmu_category_names[SMFC_N_CATS] = {
 
 static const smfc_fmu_var vars[SMFC_FMU_N_VARS] = SMFC_FMU_VARS;
 static const int vr_index[SMFC_FMU_VR_COUNT] = SMFC_FMU_VR_INDEX;
+#ifdef SMFC_FMU_VR_SIZES
+/* FMI 3 arrays: the elements of an array variable are the table's variables at consecutive
+ * value references from the array's; size per value reference (1 for a scalar, 0 for an
+ * element after the first, which is not an FMI variable) */
+static const unsigned short vr_sizes[SMFC_FMU_VR_COUNT] = SMFC_FMU_VR_SIZES;
+#define VR_SIZE(vr) ((vr) < SMFC_FMU_VR_COUNT ? (size_t)vr_sizes[vr] : 1u)
+#else
+#define VR_SIZE(vr) ((void)(vr), (size_t)1u)
+#endif
 
 /* index of the independent variable `time` in lookups (FMI 3) */
 #define IDX_TIME ((size_t)-1)
@@ -425,6 +434,28 @@ static int lookup(const smfc_fmu *c, const char *fn, unsigned int vr, int want_f
     return 1;
 }
 
+/* vr names an FMI variable (a scalar or an array), not an element after an array's first */
+static int array_head(const smfc_fmu *c, const char *fn, unsigned int vr)
+{
+    if (VR_SIZE(vr) == 0u) {
+        (void)smfc_fmu_fail(c, "%s: unknown value reference %u", fn, vr);
+        return 0;
+    }
+    return 1;
+}
+
+size_t smfc_fmu_value_count(const unsigned int vr[], size_t n)
+{
+    size_t i, total = 0;
+    if (vr == NULL) {
+        return n;
+    }
+    for (i = 0; i < n; i++) { /* an element that is no variable counts 1: set/get refuse it */
+        total += VR_SIZE(vr[i]) > 0u ? VR_SIZE(vr[i]) : 1u;
+    }
+    return total;
+}
+
 int smfc_fmu_no_variables(const smfc_fmu *c, const char *fn, const unsigned int vr[], size_t n)
 {
     if (smfc_fmu_bad_call(c, fn, SMFC_ST_ANY)) {
@@ -440,10 +471,69 @@ int smfc_fmu_no_variables(const smfc_fmu *c, const char *fn, const unsigned int 
                             "this type)", fn, vr[0]);
 }
 
+/* may x be set into the variable at value reference vr (logged if not) */
+static int settable(smfc_fmu *c, const char *fn, unsigned int vr, double x, int want_f32)
+{
+    const smfc_fmu_var *v;
+    size_t idx = 0;
+    if (!lookup(c, fn, vr, want_f32, &idx)) {
+        return 0;
+    }
+    if (idx == IDX_TIME) {
+        (void)smfc_fmu_fail(c, "%s: time is the independent variable; it cannot be set", fn);
+        return 0;
+    }
+    v = &vars[idx];
+    if (!isfinite(x)) {
+        (void)smfc_fmu_fail(c, "%s: %s = %g is not finite", fn, v->name, x);
+        return 0;
+    }
+    switch (v->kind) {
+    case SMFC_FMU_OUTPUT:
+        (void)smfc_fmu_fail(c, "%s: %s is a calculated output", fn, v->name);
+        return 0;
+    case SMFC_FMU_PARAMETER_FIXED:
+    case SMFC_FMU_LOCAL:
+        if (c->state == SMFC_ST_STEP) {
+            (void)smfc_fmu_fail(c, "%s: %s is not tunable after initialization", fn, v->name);
+            return 0;
+        }
+        break;
+    case SMFC_FMU_PARAMETER_TUNABLE:
+    case SMFC_FMU_INPUT:
+    default:
+        break;
+    }
+    if (v->kind != SMFC_FMU_INPUT && (x < v->min || x > v->max)) {
+        (void)smfc_fmu_fail(c, "%s: %s = %.17g is outside [%.17g, %.17g]", fn, v->name, x,
+                            v->min, v->max);
+        return 0;
+    }
+    return 1;
+}
+
+/* set the checked value x of the variable at value reference vr (an input is clamped) */
+static int set_one(smfc_fmu *c, const char *fn, unsigned int vr, double x)
+{
+    const size_t idx = (size_t)vr_index[vr];
+    const smfc_fmu_var *v = &vars[idx];
+    int status = SMFC_OK;
+    if (x < v->min || x > v->max) { /* only inputs get here */
+        double clamped = x < v->min ? v->min : v->max;
+        smfc_fmu_logf(c, SMFC_WARNING, SMFC_CAT_WARNING,
+                      "%s: input %s = %.17g is outside [%.17g, %.17g]; clamped to %.17g",
+                      fn, v->name, x, v->min, v->max, clamped);
+        x = clamped;
+        status = SMFC_WARNING;
+    }
+    model_set_real(c->model, idx, x);
+    return status;
+}
+
 int smfc_fmu_set(smfc_fmu *c, const char *fn, const unsigned int vr[], size_t n,
                  const double *f64, const float *f32)
 {
-    size_t i, idx = 0;
+    size_t i, k, j;
     int status = SMFC_OK;
     if (smfc_fmu_bad_call(c, fn, SMFC_ST_INSTANTIATED | SMFC_ST_INIT | SMFC_ST_STEP)) {
         return SMFC_ERROR;
@@ -454,64 +544,62 @@ int smfc_fmu_set(smfc_fmu *c, const char *fn, const unsigned int vr[], size_t n,
     if (vr == NULL || (f64 == NULL && f32 == NULL)) {
         return smfc_fmu_fail(c, "%s: NULL array", fn);
     }
-    /* check everything first so that a rejected call changes nothing */
-    for (i = 0; i < n; i++) {
-        const smfc_fmu_var *v;
-        double x = f64 != NULL ? f64[i] : (double)f32[i];
-        if (!lookup(c, fn, vr[i], f32 != NULL, &idx)) {
+    /* check everything first so that a rejected call changes nothing; value j is element k
+     * of variable i */
+    for (i = 0, j = 0; i < n; i++) {
+        if (!array_head(c, fn, vr[i])) {
             return SMFC_ERROR;
         }
-        if (idx == IDX_TIME) {
-            return smfc_fmu_fail(c, "%s: time is the independent variable; it cannot be set",
-                                 fn);
-        }
-        v = &vars[idx];
-        if (!isfinite(x)) {
-            return smfc_fmu_fail(c, "%s: %s = %g is not finite", fn, v->name, x);
-        }
-        switch (v->kind) {
-        case SMFC_FMU_OUTPUT:
-            return smfc_fmu_fail(c, "%s: %s is a calculated output", fn, v->name);
-        case SMFC_FMU_PARAMETER_FIXED:
-        case SMFC_FMU_LOCAL:
-            if (c->state == SMFC_ST_STEP) {
-                return smfc_fmu_fail(c, "%s: %s is not tunable after initialization", fn,
-                                     v->name);
+        for (k = 0; k < VR_SIZE(vr[i]); k++, j++) {
+            const double x = f64 != NULL ? f64[j] : (double)f32[j];
+            if (!settable(c, fn, vr[i] + (unsigned int)k, x, f32 != NULL)) {
+                return SMFC_ERROR;
             }
-            break;
-        case SMFC_FMU_PARAMETER_TUNABLE:
-        case SMFC_FMU_INPUT:
-        default:
-            break;
-        }
-        if (v->kind != SMFC_FMU_INPUT && (x < v->min || x > v->max)) {
-            return smfc_fmu_fail(c, "%s: %s = %.17g is outside [%.17g, %.17g]", fn, v->name, x,
-                                 v->min, v->max);
         }
     }
-    for (i = 0; i < n; i++) {
-        double x = f64 != NULL ? f64[i] : (double)f32[i];
-        const smfc_fmu_var *v;
-        idx = (size_t)vr_index[vr[i]]; /* checked above */
-        v = &vars[idx];
-        if (x < v->min || x > v->max) { /* only inputs get here */
-            double clamped = x < v->min ? v->min : v->max;
-            smfc_fmu_logf(c, SMFC_WARNING, SMFC_CAT_WARNING,
-                          "%s: input %s = %.17g is outside [%.17g, %.17g]; clamped to %.17g",
-                          fn, v->name, x, v->min, v->max, clamped);
-            x = clamped;
-            status = SMFC_WARNING;
+    for (i = 0, j = 0; i < n; i++) {
+        for (k = 0; k < VR_SIZE(vr[i]); k++, j++) {
+            const double x = f64 != NULL ? f64[j] : (double)f32[j];
+            if (set_one(c, fn, vr[i] + (unsigned int)k, x) != SMFC_OK) {
+                status = SMFC_WARNING;
+            }
         }
-        model_set_real(c->model, idx, x);
     }
     c->d.dirty = 1;
     return status;
 }
 
+/* the value of the variable at value reference vr (checked), into f64[j] or f32[j]; Error
+ * if it is not finite (logged when `report`) */
+static int get_one(smfc_fmu *c, const char *fn, unsigned int vr, double *f64, float *f32,
+                   size_t j, int report)
+{
+    size_t idx = 0;
+    double x;
+    (void)lookup(c, fn, vr, f32 != NULL, &idx);
+    x = idx == IDX_TIME ? c->d.time : model_get_real(c->model, idx);
+    if (f32 != NULL && !(fabs(x) <= (double)FLT_MAX)) {
+        x = isnan(x) ? x : (x > 0 ? HUGE_VAL : -HUGE_VAL);
+    }
+    if (f64 != NULL) {
+        f64[j] = x;
+    } else {
+        f32[j] = (float)x;
+    }
+    if (isfinite(x)) {
+        return SMFC_OK;
+    }
+    if (report) { /* never report a NaN or an infinity as OK */
+        (void)smfc_fmu_fail(c, "%s: %s is not finite (%g)", fn,
+                            idx == IDX_TIME ? "time" : vars[idx].name, x);
+    }
+    return SMFC_ERROR;
+}
+
 int smfc_fmu_get(smfc_fmu *c, const char *fn, const unsigned int vr[], size_t n, double *f64,
                  float *f32)
 {
-    size_t i, idx = 0;
+    size_t i, k, j, idx = 0;
     int status = SMFC_OK;
     if (smfc_fmu_bad_call(c, fn, SMFC_ST_AFTER_INIT)) {
         return SMFC_ERROR;
@@ -523,8 +611,13 @@ int smfc_fmu_get(smfc_fmu *c, const char *fn, const unsigned int vr[], size_t n,
         return smfc_fmu_fail(c, "%s: NULL array", fn);
     }
     for (i = 0; i < n; i++) { /* validate all first: no partial results on error */
-        if (!lookup(c, fn, vr[i], f32 != NULL, &idx)) {
+        if (!array_head(c, fn, vr[i])) {
             return SMFC_ERROR;
+        }
+        for (k = 0; k < VR_SIZE(vr[i]); k++) {
+            if (!lookup(c, fn, vr[i] + (unsigned int)k, f32 != NULL, &idx)) {
+                return SMFC_ERROR;
+            }
         }
     }
     if (c->state == SMFC_ST_INIT) {
@@ -535,22 +628,12 @@ int smfc_fmu_get(smfc_fmu *c, const char *fn, const unsigned int vr[], size_t n,
         model_evaluate(c->model, c->d.time);
         c->d.dirty = 0;
     }
-    for (i = 0; i < n; i++) {
-        double x;
-        (void)lookup(c, fn, vr[i], f32 != NULL, &idx);
-        x = idx == IDX_TIME ? c->d.time : model_get_real(c->model, idx);
-        if (f32 != NULL && !(fabs(x) <= (double)FLT_MAX)) {
-            x = isnan(x) ? x : (x > 0 ? HUGE_VAL : -HUGE_VAL);
-        }
-        if (f64 != NULL) {
-            f64[i] = x;
-        } else {
-            f32[i] = (float)x;
-        }
-        if (!isfinite(x) && status == SMFC_OK) {
-            /* never report a NaN or an infinity as OK */
-            status = smfc_fmu_fail(c, "%s: %s is not finite (%g)", fn,
-                                   idx == IDX_TIME ? "time" : vars[idx].name, x);
+    for (i = 0, j = 0; i < n; i++) { /* value j is element k of variable i */
+        for (k = 0; k < VR_SIZE(vr[i]); k++, j++) {
+            if (get_one(c, fn, vr[i] + (unsigned int)k, f64, f32, j, status == SMFC_OK)
+                != SMFC_OK) {
+                status = SMFC_ERROR;
+            }
         }
     }
     return status;

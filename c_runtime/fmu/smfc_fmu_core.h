@@ -117,11 +117,15 @@ int smfc_fmu_terminate(smfc_fmu *c, const char *fn);
 int smfc_fmu_reset(smfc_fmu *c, const char *fn);
 
 /* Set / get real variables. Exactly one of f64, f32 is non-NULL and selects the FMI type
- * (FMI 2 Real is float64). Set checks everything before it changes anything. */
+ * (FMI 2 Real is float64). Set checks everything before it changes anything. An FMI 3 array
+ * variable (SMFC_FMU_VR_SIZES) takes its elements' values in order: the arrays f64/f32 hold
+ * smfc_fmu_value_count(vr, n) values. */
 int smfc_fmu_set(smfc_fmu *c, const char *fn, const unsigned int vr[], size_t n,
                  const double *f64, const float *f32);
 int smfc_fmu_get(smfc_fmu *c, const char *fn, const unsigned int vr[], size_t n, double *f64,
                  float *f32);
+/* The number of values of n value references: one per scalar, the size of each array. */
+size_t smfc_fmu_value_count(const unsigned int vr[], size_t n);
 /* A get/set of a type this FMU has no variables of. */
 int smfc_fmu_no_variables(const smfc_fmu *c, const char *fn, const unsigned int vr[], size_t n);
 

@@ -34,7 +34,7 @@ from ..backends import NUMERICS, get
 from ..codegen.jinja import environment
 from ..codegen.render import render_controller, runtime_files
 from ..describe.plant import read_plant_json
-from ..elements import cident, has_arrays
+from ..elements import cident, has_arrays, indices, shapes
 from ..errors import BuildError, DescriptionError
 from ..paths import plants_dir, runtime_dir, templates_dir
 from ..plan import FuzzyStep, Plan, Tree, tree_refs
@@ -363,6 +363,62 @@ def controller_variables(plan: Plan, numeric: str = "float64",
     return out
 
 
+def fmi3_arrays(variables: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The FMI 3 variables of a variable list: the elements ``w[0]`` ... of a vector (or
+    ``P[0,0]`` ... of a matrix) become one array variable ``w`` with the value reference of
+    its first element and ``dims`` (its <Dimension>s), the elements' starts as its start list,
+    the loosest of their bounds as its min and max (the FMU still checks each element's own),
+    and the union of their dependencies (array names); a scalar stays as it is (``dims``
+    None). The elements' value references are consecutive (the plan numbers them so)."""
+    out: list[dict[str, Any]] = []
+    k = 0
+    for base, shape in shapes("variables", [v["name"] for v in variables]):
+        n = math.prod(shape) if shape else 1
+        group = list(variables[k:k + n])
+        k += n
+        if not shape:
+            out.append({**group[0], "dims": None})
+            continue
+        if [v["vr"] for v in group] != list(range(group[0]["vr"], group[0]["vr"] + n)):
+            raise DescriptionError(f"variable[{base}].valueReference", [v["vr"] for v in group],
+                                   "the elements of an FMI 3 array need consecutive value "
+                                   "references")
+        first = group[0]
+        lo = [v["min"] for v in group]
+        hi = [v["max"] for v in group]
+        starts = [v["x_start"] for v in group]
+        arr = {**first, "name": base, "dims": list(shape),
+               "min": None if None in lo else min(lo), "max": None if None in hi else max(hi),
+               "start": None if None in starts else first["start"],
+               "x_start": None if None in starts else " ".join(starts)}
+        arr["x_min"] = None if arr["min"] is None else _xml_number(arr["min"], first["type"])
+        arr["x_max"] = None if arr["max"] is None else _xml_number(arr["max"], first["type"])
+        for what in ("dependencies", "initial_dependencies"):
+            deps = [v[what] for v in group]
+            arr[what] = None if None in deps else list(dict.fromkeys(
+                d for ds in deps for d in ds))
+        out.append(arr)
+    for v in out:  # dependencies name the FMI 3 variables: an element's array
+        for what in ("dependencies", "initial_dependencies"):
+            if v[what] is not None:
+                v[what] = list(dict.fromkeys(indices(d)[0] for d in v[what]))
+    return out
+
+
+def fmi3_sizes(variables: Sequence[dict[str, Any]]) -> list[int] | None:
+    """Values per value reference of an FMI 3 FMU with arrays (1 for a scalar, the size of an
+    array at its first element's value reference, 0 at the others and where unused); None when
+    no variable is an array (the config then declares no sizes)."""
+    if not has_arrays([v["name"] for v in variables]):
+        return None
+    sizes = [1] * (max(v["vr"] for v in variables) + 1)
+    for a in fmi3_arrays(variables):
+        if a["dims"]:
+            n = math.prod(a["dims"])
+            sizes[a["vr"]:a["vr"] + n] = [n] + [0] * (n - 1)
+    return sizes
+
+
 def time_value_reference(variables: Sequence[dict[str, Any]]) -> int:
     """The value reference of FMI 3's independent variable ``time``: 0 when no variable uses
     it (controllers: plans number from 1), else one past the largest."""
@@ -405,6 +461,9 @@ def render_model_description(*, model_name: str, model_identifier: str, guid: st
                   variables=variables, units=units, default_experiment=de,
                   log_categories=LOG_CATEGORIES,
                   naming="structured" if has_arrays([v["name"] for v in variables]) else "flat")
+    if version == 3:  # vectors and matrices are FMI 3 arrays
+        variables = fmi3_arrays(variables)
+        common["variables"] = variables
     is_unknown = [v for v in variables
                   if v["causality"] == "output" and v["initial"] in ("calculated", "approx")]
     if version == 2:  # ModelStructure refers to variables by 1-based index (FMI 2), by vr (3)
@@ -451,7 +510,8 @@ def render_fmu_config(model_identifier: str, guid: str, variables: Sequence[dict
         vr_index[v["vr"]] = i
     return environment().get_template("fmu/smfc_fmu_config.h.j2").render(
         model_identifier=model_identifier, token=guid, variables=variables, vr_index=vr_index,
-        fmi_version=version, time_vr=time_value_reference(variables) if version == 3 else None)
+        fmi_version=version, time_vr=time_value_reference(variables) if version == 3 else None,
+        vr_sizes=fmi3_sizes(variables) if version == 3 else None)
 
 
 def bad_inputs_markdown() -> str:
@@ -754,4 +814,4 @@ __all__ = ["BAD_INPUTS", "FIXED_POINT_NOTE", "FLAGS_OUTPUT", "FMI_VERSIONS", "FM
            "check_fmu_numeric", "controller_fmu", "controller_guid", "controller_variables",
            "fmi2_headers_dir", "fmi_headers_dir", "guid_from", "output_dependencies", "plant_fmu",
            "platform_dir", "rebuild_from_sources", "render_build_description", "render_fmu_config",
-           "render_model_description", "time_value_reference"]
+           "render_model_description", "time_value_reference", "fmi3_arrays", "fmi3_sizes"]

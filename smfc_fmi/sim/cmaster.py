@@ -127,6 +127,11 @@ class _Loaded:
                                   f"co-simulation {md.coSimulation is not None})")
         self.name = comp.name
         self.version = 2 if md.fmiVersion == "2.0" else 3
+        arrays = [v.name for v in md.modelVariables if v.dimensions]
+        if arrays:
+            raise SimulationError(f"{comp.path}: the compiled master exchanges scalars; the FMI 3 "
+                                  f"array variables {arrays} need engine='python' (or the FMI 2 "
+                                  "FMU, one variable per element)")
         real = "Real" if self.version == 2 else "Float64"
         self.vr = {v.name: v.valueReference for v in md.modelVariables if v.type == real}
         self.other = {v.name: v.type for v in md.modelVariables if v.type != real}

@@ -22,6 +22,7 @@ from typing import Any
 
 from ..describe.plant import REAL_TYPES
 from ..errors import SimulationError
+from .fmi3_arrays import ArrayLayout
 
 _STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 #: fmpy changes the working directory while it loads an FMU's binary (and changes it back):
@@ -67,8 +68,15 @@ class FmuComponent:
             if v.type in REAL_TYPES:
                 self.vr[v.name] = v.valueReference
                 self.types[v.name] = v.type
+        #: FMI 3 array variables, addressed by element names (None: no arrays)
+        layout = ArrayLayout(md.modelVariables, REAL_TYPES) if self.fmi_version == 3 else None
+        self._layout = layout if layout is not None and layout.arrays else None
         self.inputs = [v.name for v in md.modelVariables if v.causality == "input"]
         self.outputs = [v.name for v in md.modelVariables if v.causality == "output"]
+        if self._layout is not None:
+            self.inputs, self.outputs = map(self._layout.expand, (self.inputs, self.outputs))
+            for e, (a, _) in self._layout.where.items():
+                self.vr[e], self.types[e] = self.vr[a], self.types[a]
         self._arrays: dict[tuple[str, ...], list[tuple[Any, list[int], Any, Any, int]]] = {}
         self._dir = extract(str(self.path))
         try:
@@ -208,9 +216,41 @@ class FmuComponent:
             self._arrays[key] = groups
         return groups
 
+    def _access_arrays(self, what: str, names: Sequence[str],
+                       values: Sequence[float] | None) -> list[float]:
+        """Get or set (``values`` given) by element names on an FMI 3 FMU with arrays: each
+        array is moved whole (:mod:`.fmi3_arrays`); returns the values got."""
+        layout = self._layout
+        assert layout is not None
+        out = [0.0] * len(names)
+        for n in names:
+            if n not in self.vr:
+                raise SimulationError(f"{self.name}: unknown variable {n!r}; known: "
+                                      f"{sorted(self.vr)}")
+        for typ in dict.fromkeys(self.types[n] for n in names):
+            ix = [i for i, n in enumerate(names) if self.types[n] == typ]
+            heads, pos = layout.plan([names[i] for i in ix])
+            size = sum(layout.arrays[h][1] if h in layout.arrays else 1 for h in heads)
+            vr = (c_uint * len(heads))(*[self.vr[h] for h in heads])
+            buf = ((c_float if typ == "Float32" else c_double) * size)()
+            if values is not None:
+                layout.fill(heads, buf)
+                for i, p in zip(ix, pos):
+                    buf[p] = values[i]
+                    if names[i] in layout.where:
+                        layout.last[names[i]] = float(values[i])
+            fn = (self._set if values is not None else self._get)[typ]
+            self._check(f"fmi3{what}{typ}", fn, self._c, vr, len(heads), buf, size)
+            for i, p in zip(ix, pos):
+                out[i] = buf[p]
+        return out
+
     # -- Component protocol --------------------------------------------------------------------
     def set(self, values: Mapping[str, float]) -> None:
         """Set inputs (or tunable parameters, or start values before initialisation)."""
+        if self._layout is not None:
+            self._access_arrays("Set", list(values), list(values.values()))
+            return
         vals = list(values.values())
         fmi3 = self.fmi_version == 3
         for typ, pos, vr, buf, n in self._groups(list(values)):
@@ -223,6 +263,8 @@ class FmuComponent:
 
     def get(self, names: Sequence[str]) -> list[float]:
         """Values by name at the current time (outputs consistent with the inputs set)."""
+        if self._layout is not None:
+            return self._access_arrays("Get", names, None)
         groups = self._groups(names)
         fmi3 = self.fmi_version == 3
         out = [0.0] * len(names)
