@@ -94,11 +94,136 @@ smfc_q smfc_mf_eval_q(const smfc_mf_q *mf, smfc_q x)
     }
 }
 
+uint32_t smfc_gauss_me_q(smfc_q x, smfc_q m, smfc_q s, unsigned sh, uint32_t *e)
+{
+    const int64_t d = (int64_t)x - (int64_t)m; /* |d| < 2^32, |s| < 2^30 */
+    const uint64_t ad = (uint64_t)(d < 0 ? -d : d);
+    const uint64_t z = (ad * (uint64_t)s + (sh > 0u ? ((uint64_t)1 << (sh - 1u)) : 0u)) >> sh;
+    uint64_t t;
+    if (z >= ((uint64_t)1 << 32u)) { /* z^2 >= 64: below 2^-64 */
+        *e = 0u;
+        return 0u;
+    }
+    t = (z * z + ((uint64_t)1 << 25u)) >> 26u; /* z^2 in Q32.32, < 2^38 */
+    *e = (uint32_t)(t >> 32u);
+    return (uint32_t)smfc_exp2n_q(t & 0xFFFFFFFFu); /* 2^-frac in (2^29, 2^30] */
+}
+
+int smfc_less_me_q(uint32_t a, uint32_t ea, uint32_t b, uint32_t eb)
+{
+    if (ea >= eb) {
+        return ea - eb >= 32u ? b != 0u : (uint64_t)a < ((uint64_t)b << (ea - eb));
+    }
+    return eb - ea >= 32u ? 0 : ((uint64_t)a << (eb - ea)) < (uint64_t)b;
+}
+
+/* for e < scale the value is at most the largest firing, so the shift is exact */
+smfc_q smfc_scaled_me_q(uint32_t m, uint32_t e, uint32_t scale)
+{
+    if (e <= scale) {
+        return (smfc_q)(m << (scale - e));
+    }
+    e -= scale;
+    return e > 31u ? 0 : (smfc_q)((m + (1u << (e - 1u))) >> e);
+}
+
+/* y_r of rule r: the singleton, or the first-order row c0 + sum_j a_j x_j (tsk not NULL) */
+static smfc_q rule_output(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, unsigned r,
+                          const smfc_q *x)
+{
+    const smfc_q *row;
+    int64_t acc;
+    smfc_q yr;
+    unsigned j;
+    if (tsk == NULL) {
+        return fs->consequents[r];
+    }
+    row = &tsk->rows[r * (fs->n_inputs + 1u)];
+    acc = (int64_t)row[0] * ((int64_t)1 << SMFC_TSK_GUARD_Q);
+    for (j = 0u; j < fs->n_inputs; ++j) {
+        acc += smfc_round_shr_q((int64_t)row[1u + j] * x[j], tsk->sh[j]);
+    }
+    yr = smfc_narrow_q(smfc_round_shr_q(acc, SMFC_TSK_GUARD_Q));
+    return yr > tsk->lim ? tsk->lim : (yr < -tsk->lim ? -tsk->lim : yr);
+}
+
+/* ---- type-1 firings with a shared exponent (far Gaussian tails) ----
+ * As the IT2 firings of smfc_fzx_q.c: every Gaussian grade is a mantissa and an exponent
+ * (smfc_gauss_me_q; the other kinds are their Q2.30 grades with exponent 0), a product
+ * multiplies the mantissas (rounded) and adds the exponents, a minimum compares values; every
+ * firing is then divided by 2^E, E the smallest exponent of a non-zero firing, and rounded to
+ * Q2.30. One pass finds E, a second forms sum(f y) and sum(f) (and f when asked). Returns 0
+ * when no firing is non-zero even so. */
+static SMFC_COLD int t1_far_sums(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk,
+                                 const smfc_q *x, smfc_q *f, int64_t *num, int64_t *den)
+{
+    uint32_t gm[SMFC_MAX_INPUTS * SMFC_MAX_MFS_PER_INPUT]; /* grade mantissas */
+    uint8_t ge[SMFC_MAX_INPUTS * SMFC_MAX_MFS_PER_INPUT];  /* grade exponents (<= 63) */
+    unsigned offset[SMFC_MAX_INPUTS];
+    uint32_t scale = 0xFFFFFFFFu;
+    unsigned n = 0u;
+    unsigned pass;
+    unsigned j;
+    unsigned r;
+    for (j = 0u; j < fs->n_inputs; ++j) {
+        unsigned k;
+        offset[j] = n;
+        for (k = 0u; k < fs->inputs[j].n_mfs; ++k, ++n) {
+            const smfc_mf_q *mf = &fs->inputs[j].mfs[k];
+            uint32_t e = 0u;
+            gm[n] = mf->kind == SMFC_MF_GAUSS ? smfc_gauss_me_q(x[j], mf->p[0], mf->p[1],
+                                                               mf->sh[0], &e)
+                                              : (uint32_t)smfc_mf_eval_q(mf, x[j]);
+            ge[n] = (uint8_t)e;
+        }
+    }
+    *num = 0;
+    *den = 0;
+    for (pass = 0u; pass < 2u; ++pass) {
+        const signed char *ante = fs->antecedents;
+        for (r = 0u; r < fs->n_rules; ++r, ante += fs->n_inputs) {
+            uint32_t m = (uint32_t)SMFC_Q30_ONE;
+            uint32_t e = 0u;
+            int first = 1;
+            smfc_q fr;
+            for (j = 0u; j < fs->n_inputs; ++j) {
+                if (ante[j] >= 0) {
+                    const unsigned g = offset[j] + (unsigned)ante[j];
+                    if (first || (fs->tnorm == SMFC_TNORM_MIN &&
+                                  smfc_less_me_q(gm[g], ge[g], m, e))) {
+                        m = gm[g];
+                        e = ge[g];
+                    } else if (fs->tnorm != SMFC_TNORM_MIN) {
+                        m = (uint32_t)(((uint64_t)m * gm[g] + 0x20000000u) >> 30u);
+                        e += ge[g];
+                    }
+                    first = 0;
+                }
+            }
+            if (pass == 0u) {
+                scale = m != 0u && e < scale ? e : scale;
+                continue;
+            }
+            fr = smfc_scaled_me_q(m, e, scale);
+            if (f != NULL) {
+                f[r] = fr;
+            }
+            *num += (int64_t)fr * (int64_t)rule_output(fs, tsk, r, x);
+            *den += (int64_t)fr;
+        }
+        if (scale == 0xFFFFFFFFu) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 unsigned smfc_t1_wavg_q(const smfc_t1_system_q *fs, const smfc_q *x, smfc_q *y)
 {
     smfc_q grades[SMFC_MAX_INPUTS][SMFC_MAX_MFS_PER_INPUT];
     int64_t num = 0;
     int64_t den = 0;
+    uint32_t top = 0u; /* the largest firing */
     unsigned j;
     unsigned r;
 
@@ -130,8 +255,12 @@ unsigned smfc_t1_wavg_q(const smfc_t1_system_q *fs, const smfc_q *x, smfc_q *y)
                 }
             }
         }
+        top = f > top ? f : top;
         num += (int64_t)f * (int64_t)fs->consequents[r];
         den += (int64_t)f;
+    }
+    if (top < 0x20000000u) { /* every rule in some tail: the shared exponent (above) */
+        (void)t1_far_sums(fs, NULL, x, NULL, &num, &den);
     }
     if (!(den > 0)) {
         *y = fs->no_fire;
@@ -167,6 +296,7 @@ unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const 
     unsigned offset[SMFC_MAX_INPUTS];
     int64_t num = 0;
     int64_t den = 0;
+    uint32_t top = 0u; /* the largest firing */
     unsigned j;
     unsigned r;
     unsigned n = 0u;
@@ -188,25 +318,17 @@ unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const 
         }
     }
     for (r = 0u; r < fs->n_rules; ++r) {
-        smfc_q yr;
         const smfc_q fr = firing(&fs->antecedents[r * fs->n_inputs], fs->n_inputs, offset,
                                  grades, fs->tnorm);
-        if (tsk != NULL) { /* first-order TSK: y_r = c0 + sum_j a_j x_j */
-            const smfc_q *row = &tsk->rows[r * (fs->n_inputs + 1u)];
-            int64_t acc = (int64_t)row[0] * ((int64_t)1 << SMFC_TSK_GUARD_Q);
-            for (j = 0u; j < fs->n_inputs; ++j) {
-                acc += smfc_round_shr_q((int64_t)row[1u + j] * x[j], tsk->sh[j]);
-            }
-            yr = smfc_narrow_q(smfc_round_shr_q(acc, SMFC_TSK_GUARD_Q));
-            yr = yr > tsk->lim ? tsk->lim : (yr < -tsk->lim ? -tsk->lim : yr);
-        } else {
-            yr = fs->consequents[r];
-        }
         if (f != NULL) {
             f[r] = fr;
         }
-        num += (int64_t)fr * (int64_t)yr;
+        top = (uint32_t)fr > top ? (uint32_t)fr : top;
+        num += (int64_t)fr * (int64_t)rule_output(fs, tsk, r, x); /* 3.20, first order: c0 + a x */
         den += (int64_t)fr;
+    }
+    if (top < 0x20000000u) { /* every rule in some tail: the shared exponent (above) */
+        (void)t1_far_sums(fs, tsk, x, f, &num, &den);
     }
     if (!(den > 0)) {
         *y = fs->no_fire;

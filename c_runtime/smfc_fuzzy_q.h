@@ -92,6 +92,22 @@ smfc_q smfc_bell_q(smfc_q x, const smfc_q *p, unsigned fp);
 /* max(0, 1 - |x - c| k) in Q2.30, (|x - c| k) >> sh in Q2.30 */
 smfc_q smfc_tri_q(smfc_q x, smfc_q c, smfc_q k, unsigned sh);
 
+/* Far Gaussian tails: a grade or a firing as a mantissa m (Q2.30) and an exponent e, the value
+ * m 2^-e (used by the type-1 and IT2 firings with a shared exponent, smfc_fuzzy_q.c and
+ * smfc_fzx_q.c). The Gaussian 2^-(z^2) of smfc_gauss_q without the underflow: m in (2^29,
+ * 2^30], e the integer part of z^2 (0 and 0 below 2^-64); a 2^-ea < b 2^-eb (a, b < 2^31);
+ * m 2^-e after the common scale 2^scale, rounded to Q2.30 (0 below 2^-31). */
+uint32_t smfc_gauss_me_q(smfc_q x, smfc_q m, smfc_q s, unsigned sh, uint32_t *e);
+int smfc_less_me_q(uint32_t a, uint32_t ea, uint32_t b, uint32_t eb);
+smfc_q smfc_scaled_me_q(uint32_t m, uint32_t e, uint32_t scale);
+
+/* kept out of line: the common path's stack does not carry the far-tail buffers */
+#if defined(__GNUC__)
+#define SMFC_COLD __attribute__((noinline, cold))
+#else
+#define SMFC_COLD
+#endif
+
 /* grade (Q2.30) of x (the input's format) in one type-1 MF; 0 for an unknown kind */
 smfc_q smfc_mf_eval_q(const smfc_mf_q *mf, smfc_q x);
 
@@ -105,8 +121,13 @@ unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const 
  * Evaluate fs at x[] (each in its input's format) into *y (output format): y = sum(f_i y_i) /
  * sum(f_i) (3.20) with the rule outputs of tsk (first-order) when tsk is not NULL, else the
  * singletons fs->consequents; the firings (Q2.30) go to f[n_rules] when f is not NULL.
- * Returns 0, or SMFC_FLAG_NO_FIRE with y = no_fire when sum(f) == 0. (Inline: a call with
- * tsk and f NULL compiles to smfc_t1_wavg_q, so a zero-order build links no TSK code.)
+ * Returns 0, or SMFC_FLAG_NO_FIRE with y = no_fire when sum(f) == 0. Far tails: when the
+ * largest firing is below 1/2 (every rule in some Gaussian tail), the firings are recomputed
+ * with a shared exponent and scaled so that the largest is >= 2^-4 (smfc_fuzzy_q.c): the
+ * weighted average, the first-order average and the normalised firings are invariant under
+ * a common scale, so inputs far from every centre keep the float64 result instead of
+ * rounding every firing to 0 (no_fire); f then holds the scaled firings. (Inline: a call with
+ * tsk and f NULL compiles to smfc_t1_wavg_q.)
  */
 SMFC_INLINE unsigned smfc_t1_eval_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk,
                                     const smfc_q *x, smfc_q *f, smfc_q *y)

@@ -109,31 +109,6 @@ void smfc_it2_mf_eval_q(const smfc_it2_mf_q *mf, smfc_q x, smfc_q *lo, smfc_q *h
  * precision (Q2.30 errors are then relative to the largest firing), so the common case keeps
  * the cheaper Q2.30 products. */
 
-/* the Gaussian 2^-(z^2) as a mantissa and an exponent (smfc_gauss_q without the underflow) */
-static uint32_t gauss_me(smfc_q x, smfc_q m, smfc_q s, unsigned sh, uint32_t *e)
-{
-    const int64_t d = (int64_t)x - (int64_t)m; /* |d| < 2^32, |s| < 2^30 */
-    const uint64_t ad = (uint64_t)(d < 0 ? -d : d);
-    const uint64_t z = (ad * (uint64_t)s + (sh > 0u ? ((uint64_t)1 << (sh - 1u)) : 0u)) >> sh;
-    uint64_t t;
-    if (z >= ((uint64_t)1 << 32u)) { /* z^2 >= 64: below 2^-64 */
-        *e = 0u;
-        return 0u;
-    }
-    t = (z * z + ((uint64_t)1 << 25u)) >> 26u; /* z^2 in Q32.32, < 2^38 */
-    *e = (uint32_t)(t >> 32u);
-    return (uint32_t)smfc_exp2n_q(t & 0xFFFFFFFFu); /* 2^-frac in (2^29, 2^30] */
-}
-
-/* a 2^-ea < b 2^-eb (a, b < 2^31) */
-static int less_me(uint32_t a, uint32_t ea, uint32_t b, uint32_t eb)
-{
-    if (ea >= eb) {
-        return ea - eb >= 32u ? b != 0u : (uint64_t)a < ((uint64_t)b << (ea - eb));
-    }
-    return eb - ea >= 32u ? 0 : ((uint64_t)a << (eb - ea)) < (uint64_t)b;
-}
-
 /* [lower, upper] grade of x as mantissas and exponents, lower <= upper (as values) */
 static void it2_grade_me(const smfc_it2_mf_q *mf, smfc_q x, uint32_t *ml, uint32_t *el,
                          uint32_t *mh, uint32_t *eh)
@@ -143,18 +118,18 @@ static void it2_grade_me(const smfc_it2_mf_q *mf, smfc_q x, uint32_t *ml, uint32
     *eh = 0u;
     switch (mf->kind) {
     case SMFC_MF_GAUSS:
-        *ml = gauss_me(x, p[0], p[1], mf->sh[0], el);
+        *ml = smfc_gauss_me_q(x, p[0], p[1], mf->sh[0], el);
         *mh = *ml;
         *eh = *el;
         return;
     case SMFC_MF_IT2_GMEAN: /* as smfc_it2_mf_eval_q */
-        *ml = gauss_me(x, x <= p[2] ? p[1] : p[0], p[3], mf->sh[0], el);
-        *mh = x < p[0] || x > p[1] ? gauss_me(x, x < p[0] ? p[0] : p[1], p[3], mf->sh[0], eh)
+        *ml = smfc_gauss_me_q(x, x <= p[2] ? p[1] : p[0], p[3], mf->sh[0], el);
+        *mh = x < p[0] || x > p[1] ? smfc_gauss_me_q(x, x < p[0] ? p[0] : p[1], p[3], mf->sh[0], eh)
                                    : (uint32_t)SMFC_Q30_ONE;
         break;
     case SMFC_MF_IT2_GSIGMA:
-        *ml = gauss_me(x, p[0], p[1], mf->sh[0], el);
-        *mh = gauss_me(x, p[0], p[2], mf->sh[1], eh);
+        *ml = smfc_gauss_me_q(x, p[0], p[1], mf->sh[0], el);
+        *mh = smfc_gauss_me_q(x, p[0], p[2], mf->sh[1], eh);
         break;
     default: {
         smfc_q l;
@@ -171,24 +146,6 @@ static void it2_grade_me(const smfc_it2_mf_q *mf, smfc_q x, uint32_t *ml, uint32
         *el = *eh;
     }
 }
-
-/* m 2^-e in Q2.30 after the common scale 2^scale: m 2^(scale - e), rounded (0 below 2^-31;
- * for e < scale the value is at most the largest upper firing, so the shift is exact) */
-static smfc_q scaled_me(uint32_t m, uint32_t e, uint32_t scale)
-{
-    if (e <= scale) {
-        return (smfc_q)(m << (scale - e));
-    }
-    e -= scale;
-    return e > 31u ? 0 : (smfc_q)((m + (1u << (e - 1u))) >> e);
-}
-
-/* kept out of line: the common path's stack does not carry this one's buffers */
-#if defined(__GNUC__)
-#define SMFC_COLD __attribute__((noinline, cold))
-#else
-#define SMFC_COLD
-#endif
 
 /* the firings of fs at x with a shared exponent, scaled (see above); 0 if no upper firing */
 static SMFC_COLD int far_firings(const smfc_it2_system_q *fs, const smfc_q *x, const smfc_it2_work_q *w)
@@ -228,7 +185,7 @@ static SMFC_COLD int far_firings(const smfc_it2_system_q *fs, const smfc_q *x, c
                 const uint32_t ge[2] = { ge_lo[g], ge_hi[g] };
                 unsigned b;
                 for (b = 0u; b < 2u; ++b) {
-                    if (first || (fs->tnorm == SMFC_TNORM_MIN && less_me(gm[b], ge[b], m[b], e[b]))) {
+                    if (first || (fs->tnorm == SMFC_TNORM_MIN && smfc_less_me_q(gm[b], ge[b], m[b], e[b]))) {
                         m[b] = gm[b];
                         e[b] = ge[b];
                     } else if (fs->tnorm != SMFC_TNORM_MIN) {
@@ -248,8 +205,8 @@ static SMFC_COLD int far_firings(const smfc_it2_system_q *fs, const smfc_q *x, c
         }
     }
     for (r = 0u; r < fs->n_rules && scale != 0xFFFFFFFFu; ++r) {
-        w->f_lo[r] = scaled_me((uint32_t)w->f_lo[r], (uint32_t)ex[r].f_lo, scale);
-        w->f_hi[r] = scaled_me((uint32_t)w->f_hi[r], (uint32_t)ex[r].f_hi, scale);
+        w->f_lo[r] = smfc_scaled_me_q((uint32_t)w->f_lo[r], (uint32_t)ex[r].f_lo, scale);
+        w->f_hi[r] = smfc_scaled_me_q((uint32_t)w->f_hi[r], (uint32_t)ex[r].f_hi, scale);
     }
     return scale != 0xFFFFFFFFu;
 }

@@ -901,6 +901,10 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
          r"^variable\[b\]\.dependencies$"),
         ("fmu2_float32", lambda: fmu.render_fmu_config("m", "{0}", _var_table(type="Float32"), 2),
          r"^variables\.type$"),
+        ("fmu3_array_vrs", lambda: fmu.fmi3_arrays(
+            [fmu._variable("w[0]", 1, "input", "continuous", start=0.0),
+             fmu._variable("w[1]", 3, "input", "continuous", start=0.0)]),
+         r"^variable\[w\]\.valueReference$"),
         ("plant_unknown", lambda: fmu.build_plant_fmu("no_such_plant"), r"^plant\.name$"),
         ("plant_renamed", _plant_renamed(tmp), r"/plants/foo/plant\.json\.name$"),
         # target/build.py

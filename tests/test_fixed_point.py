@@ -425,18 +425,22 @@ def _gauss_plan():
 
 
 def test_no_fire_far_out_in_fixed_point(build_root: Path) -> None:
-    """Beyond ~0.66 from both centres (sigma 0.1) every fixed-point firing rounds to 0: the
-    system returns no_fire with the flag, where float64 still divides tiny firings."""
+    """Far tails of a type-1 system (c_runtime/smfc_fuzzy_q.c): at 0.7 from the nearest centre
+    (sigma 0.1, beyond the declared range) every Q2.30 firing is below 2^-31, but the firings
+    with a shared exponent keep 2^-64: it fires as float64 does; only beyond that (1.5:
+    exp(-50) < 2^-64, or inputs saturated far out) the system returns no_fire with the flag."""
     plan = _gauss_plan()
     c, ref = build_controller(plan, "q16.16", build_root=build_root), ReferenceController(plan)
-    (y, ), f = c.step([0.0])
-    (yr, ), fr = ref.step([0.0])
-    assert f == 0 and fr == 0 and abs(y - yr) < 1e-6
-    for x in (1.2, 1.5, -1.2, 40.0, 1e9, -math.inf):
+    for x in (0.0, 1.2, 1.4, -1.2):
+        (y, ), f = c.step([x])
+        (yr, ), fr = ref.step([x])
+        assert f == 0 and fr == 0 and abs(y - yr) < 1e-6, x
+    assert math.exp(-(0.7 / 0.1) ** 2 / 2) < 2.0**-31  # the old no_fire at 1.2
+    for x in (1.5, 40.0, 1e9, -math.inf):
         (y, ), f = c.step([x])
         assert f == FLAG_NO_FIRE and y == 0.25, x
-    (yr, ), fr = ref.step([1.2])
-    assert fr == 0 and yr == pytest.approx(1.0)  # float64: exp(-24.5) still fires
+    (yr, ), fr = ref.step([1.5])
+    assert fr == 0 and yr == pytest.approx(1.0)  # float64: exp(-50) still fires
 
 
 # -- controllers against the reference -------------------------------------------------------------
