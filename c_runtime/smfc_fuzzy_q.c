@@ -128,8 +128,8 @@ smfc_q smfc_scaled_me_q(uint32_t m, uint32_t e, uint32_t scale)
 }
 
 /* y_r of rule r: the singleton, or the first-order row c0 + sum_j a_j x_j (tsk not NULL) */
-static smfc_q rule_output(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, unsigned r,
-                          const smfc_q *x)
+SMFC_INLINE smfc_q rule_output(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, unsigned r,
+                              const smfc_q *x)
 {
     const smfc_q *row;
     int64_t acc;
@@ -152,33 +152,35 @@ static smfc_q rule_output(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, uns
  * (smfc_gauss_me_q; the other kinds are their Q2.30 grades with exponent 0), a product
  * multiplies the mantissas (rounded) and adds the exponents, a minimum compares values; every
  * firing is then divided by 2^E, E the smallest exponent of a non-zero firing, and rounded to
- * Q2.30. One pass finds E, a second forms sum(f y) and sum(f) (and f when asked). Returns 0
- * when no firing is non-zero even so. */
-static SMFC_COLD int t1_far_sums(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk,
-                                 const smfc_q *x, smfc_q *f, int64_t *num, int64_t *den)
+ * Q2.30. One pass finds E, a second forms sum(f y) and sum(f) (and f when asked), then y as
+ * smfc_t1_tsk_q does. Called (by smfc_t1_eval_q) when sum(f) < 1/2 on the Q2.30 path, so
+ * every firing is below 1/2; from 1/2 on the Q2.30 errors are small relative to sum(f), and
+ * the common case keeps its cycles (the Q2.30 loops only compare sum(f) once). */
+SMFC_COLD unsigned smfc_t1_far_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk,
+                                const smfc_q *x, smfc_q *f, smfc_q *y)
 {
     uint32_t gm[SMFC_MAX_INPUTS * SMFC_MAX_MFS_PER_INPUT]; /* grade mantissas */
     uint8_t ge[SMFC_MAX_INPUTS * SMFC_MAX_MFS_PER_INPUT];  /* grade exponents (<= 63) */
     unsigned offset[SMFC_MAX_INPUTS];
     uint32_t scale = 0xFFFFFFFFu;
+    int64_t num = 0;
+    int64_t den = 0;
     unsigned n = 0u;
     unsigned pass;
     unsigned j;
     unsigned r;
-    for (j = 0u; j < fs->n_inputs; ++j) {
+    for (j = 0u; j < fs->n_inputs; ++j) { /* n_inputs, n_mfs: checked by the caller */
         unsigned k;
         offset[j] = n;
         for (k = 0u; k < fs->inputs[j].n_mfs; ++k, ++n) {
             const smfc_mf_q *mf = &fs->inputs[j].mfs[k];
             uint32_t e = 0u;
-            gm[n] = mf->kind == SMFC_MF_GAUSS ? smfc_gauss_me_q(x[j], mf->p[0], mf->p[1],
-                                                               mf->sh[0], &e)
-                                              : (uint32_t)smfc_mf_eval_q(mf, x[j]);
+            gm[n] = mf->kind == SMFC_MF_GAUSS
+                        ? smfc_gauss_me_q(x[j], mf->p[0], mf->p[1], mf->sh[0], &e)
+                        : (uint32_t)smfc_mf_eval_q(mf, x[j]);
             ge[n] = (uint8_t)e;
         }
     }
-    *num = 0;
-    *den = 0;
     for (pass = 0u; pass < 2u; ++pass) {
         const signed char *ante = fs->antecedents;
         for (r = 0u; r < fs->n_rules; ++r, ante += fs->n_inputs) {
@@ -208,14 +210,16 @@ static SMFC_COLD int t1_far_sums(const smfc_t1_system_q *fs, const smfc_tsk_q *t
             if (f != NULL) {
                 f[r] = fr;
             }
-            *num += (int64_t)fr * (int64_t)rule_output(fs, tsk, r, x);
-            *den += (int64_t)fr;
+            num += (int64_t)fr * (int64_t)rule_output(fs, tsk, r, x);
+            den += (int64_t)fr;
         }
-        if (scale == 0xFFFFFFFFu) {
-            return 0;
+        if (scale == 0xFFFFFFFFu) { /* no firing is non-zero even so */
+            *y = fs->no_fire;
+            return SMFC_FLAG_NO_FIRE;
         }
     }
-    return 1;
+    *y = smfc_ratio_q(num, den); /* den > 0: the largest scaled firing is >= 2^26 */
+    return 0u;
 }
 
 unsigned smfc_t1_wavg_q(const smfc_t1_system_q *fs, const smfc_q *x, smfc_q *y)
@@ -223,7 +227,6 @@ unsigned smfc_t1_wavg_q(const smfc_t1_system_q *fs, const smfc_q *x, smfc_q *y)
     smfc_q grades[SMFC_MAX_INPUTS][SMFC_MAX_MFS_PER_INPUT];
     int64_t num = 0;
     int64_t den = 0;
-    uint32_t top = 0u; /* the largest firing */
     unsigned j;
     unsigned r;
 
@@ -255,19 +258,15 @@ unsigned smfc_t1_wavg_q(const smfc_t1_system_q *fs, const smfc_q *x, smfc_q *y)
                 }
             }
         }
-        top = f > top ? f : top;
         num += (int64_t)f * (int64_t)fs->consequents[r];
         den += (int64_t)f;
     }
-    if (top < 0x20000000u) { /* every rule in some tail: the shared exponent (above) */
-        (void)t1_far_sums(fs, NULL, x, NULL, &num, &den);
-    }
     if (!(den > 0)) {
         *y = fs->no_fire;
-        return SMFC_FLAG_NO_FIRE;
+        return SMFC_FLAG_NO_FIRE | SMFC_T1_FAR_Q;
     }
     *y = (smfc_q)smfc_rdiv_q(num, den); /* |y| <= max |c|: no saturation needed */
-    return 0u;
+    return den < 0x20000000 ? SMFC_T1_FAR_Q : 0u; /* sum(f) < 1/2: every rule in some tail */
 }
 
 /* firing of one rule (Q2.30): t-norm of its antecedent grades, grades[offset[j] + mf index] */
@@ -296,7 +295,6 @@ unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const 
     unsigned offset[SMFC_MAX_INPUTS];
     int64_t num = 0;
     int64_t den = 0;
-    uint32_t top = 0u; /* the largest firing */
     unsigned j;
     unsigned r;
     unsigned n = 0u;
@@ -323,17 +321,13 @@ unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const 
         if (f != NULL) {
             f[r] = fr;
         }
-        top = (uint32_t)fr > top ? (uint32_t)fr : top;
         num += (int64_t)fr * (int64_t)rule_output(fs, tsk, r, x); /* 3.20, first order: c0 + a x */
         den += (int64_t)fr;
     }
-    if (top < 0x20000000u) { /* every rule in some tail: the shared exponent (above) */
-        (void)t1_far_sums(fs, tsk, x, f, &num, &den);
-    }
     if (!(den > 0)) {
         *y = fs->no_fire;
-        return SMFC_FLAG_NO_FIRE;
+        return SMFC_FLAG_NO_FIRE | SMFC_T1_FAR_Q;
     }
     *y = smfc_ratio_q(num, den);
-    return 0u;
+    return den < 0x20000000 ? SMFC_T1_FAR_Q : 0u; /* sum(f) < 1/2: every rule in some tail */
 }

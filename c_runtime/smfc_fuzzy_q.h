@@ -112,9 +112,14 @@ smfc_q smfc_scaled_me_q(uint32_t m, uint32_t e, uint32_t scale);
 smfc_q smfc_mf_eval_q(const smfc_mf_q *mf, smfc_q x);
 
 /* the two loops behind smfc_t1_eval_q (call smfc_t1_eval_q): the plain weighted average of the
- * singletons, and the one with first-order rows (tsk may be NULL) and firings (f may be NULL) */
+ * singletons, and the one with first-order rows (tsk may be NULL) and firings (f may be NULL)
+ * on the Q2.30 firings; they add the bit SMFC_T1_FAR_Q when sum(f) < 1/2, and smfc_t1_far_q
+ * then recomputes the result with a shared exponent (far Gaussian tails, smfc_fuzzy_q.c) */
+#define SMFC_T1_FAR_Q 0x100u
 unsigned smfc_t1_wavg_q(const smfc_t1_system_q *fs, const smfc_q *x, smfc_q *y);
 unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const smfc_q *x,
+                       smfc_q *f, smfc_q *y);
+unsigned smfc_t1_far_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const smfc_q *x,
                        smfc_q *f, smfc_q *y);
 
 /*
@@ -122,17 +127,19 @@ unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const 
  * sum(f_i) (3.20) with the rule outputs of tsk (first-order) when tsk is not NULL, else the
  * singletons fs->consequents; the firings (Q2.30) go to f[n_rules] when f is not NULL.
  * Returns 0, or SMFC_FLAG_NO_FIRE with y = no_fire when sum(f) == 0. Far tails: when the
- * largest firing is below 1/2 (every rule in some Gaussian tail), the firings are recomputed
- * with a shared exponent and scaled so that the largest is >= 2^-4 (smfc_fuzzy_q.c): the
- * weighted average, the first-order average and the normalised firings are invariant under
- * a common scale, so inputs far from every centre keep the float64 result instead of
- * rounding every firing to 0 (no_fire); f then holds the scaled firings. (Inline: a call with
- * tsk and f NULL compiles to smfc_t1_wavg_q.)
+ * sum of the firings is below 1/2 (every rule in some Gaussian tail), the firings are
+ * recomputed with a shared exponent and scaled so that the largest is >= 2^-4: the weighted
+ * average, the first-order average and the normalised firings are invariant under a common
+ * scale, so inputs far from every centre keep the float64 result instead of rounding every
+ * firing to 0 (no_fire); f then holds the scaled firings. (Inline: a call with tsk and f NULL
+ * compiles to smfc_t1_wavg_q.)
  */
 SMFC_INLINE unsigned smfc_t1_eval_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk,
                                     const smfc_q *x, smfc_q *f, smfc_q *y)
 {
-    return (tsk == NULL && f == NULL) ? smfc_t1_wavg_q(fs, x, y) : smfc_t1_tsk_q(fs, tsk, x, f, y);
+    const unsigned flags = (tsk == NULL && f == NULL) ? smfc_t1_wavg_q(fs, x, y)
+                                                      : smfc_t1_tsk_q(fs, tsk, x, f, y);
+    return (flags & SMFC_T1_FAR_Q) != 0u ? smfc_t1_far_q(fs, tsk, x, f, y) : flags;
 }
 
 #ifdef __cplusplus

@@ -209,14 +209,16 @@ def test_fmu_matches_reference(version: int, tmp_path) -> None:
     path = build_controller_fmu(PLAN, tmp_path / f"adapt{version}.fmu", fmi_version=version)
     const = {"e": 0.3, "de": -0.7}
     names = [*PLAN.names("outputs"), "w[4]", "theta[4]"]
+    arrays = version == 3  # FMI 3: w and theta are native arrays (element 4 read below)
     res = fmpy.simulate_fmu(str(path), stop_time=0.5, output_interval=0.01, start_values=const,
-                            output=names)
+                            output=[*PLAN.names("outputs"), "w", "theta"] if arrays else names)
     ref = ReferenceController(PLAN)
     want = []
     for _ in range(len(res)):
         w4, th4 = ref.states[4], ref.states[13]
         want.append([*ref.step([const["e"], const["de"]])[0], w4, th4])
-    got = np.array([[row[n] for n in names] for row in res])
+    got = np.array([[row[n] if not arrays or "[" not in n else row[n[:-3]][4] for n in names]
+                    for row in res])
     assert len(res) == 51
     np.testing.assert_array_equal(got, np.array(want))
     assert abs(got[-1, -1] - 0.1) > 1e-3  # theta[4] learned

@@ -3,7 +3,7 @@
 Inputs inside their declared ranges but far from every MF centre: every Q2.30 firing of a
 product (or minimum) t-norm used to round to 0 (no_fire, flag 1, while float64 still fired)
 or to a few LSB (y off by up to the consequents' span). The firings are now recomputed with a
-shared exponent when the largest is below 1/2 and scaled by the largest
+shared exponent when they sum to less than 1/2 and scaled by the largest
 (c_runtime/smfc_fuzzy_q.c): the weighted average (zero-order), the first-order TSK average and
 the normalised firings h_i are scale-invariant. Checked at the edges of every declared range
 (and the points between the centres) on a constructed worst case (3 x 3 Gaussians,

@@ -27,6 +27,8 @@ from smfc_fmi.fuzzy import METHODS
 
 QMAX = 2**31 - 1
 ONE = 1 << 30
+#: the internal far-tail bit of the type-1 Q2.30 loops (SMFC_T1_FAR_Q, smfc_fuzzy_q.h)
+FAR_BIT = 0x100
 HALF = Fraction(1, 2)
 EXACT_METHODS = ("km", "ekm", "iasc", "eiasc", "sortfree")
 
@@ -224,15 +226,17 @@ class T1:
             self.tsk = ffi.new("smfc_tsk_q *", {"rows": self.rows, "sh": self.sh, "lim": lim})
 
     def wavg(self, x: list[int]) -> tuple[int, int]:
+        """The Q2.30 loop itself (its far-tail bit SMFC_T1_FAR_Q = 0x100 masked off: the
+        shared-exponent recomputation is smfc_t1_eval_q's, tests/test_far_tails_t1.py)."""
         y = self.qrt.ffi.new("smfc_q *")
         flag = self.qrt.lib.smfc_t1_wavg_q(self.fs, x, y)
-        return flag, y[0]
+        return flag & ~FAR_BIT, y[0]
 
     def tsk_eval(self, x: list[int]) -> tuple[int, int, list[int]]:
         ffi = self.qrt.ffi
         y, f = ffi.new("smfc_q *"), ffi.new("smfc_q[]", self.n)
         flag = self.qrt.lib.smfc_t1_tsk_q(self.fs, self.tsk, x, f, y)
-        return flag, y[0], list(f)
+        return flag & ~FAR_BIT, y[0], list(f)
 
 
 def test_weighted_average_ties_away(qrt) -> None:
