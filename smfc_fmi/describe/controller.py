@@ -16,6 +16,11 @@ parameter or state of n elements ``name[0]`` ... ``name[n-1]`` and returns a
 too. Values, starts, initials and each end of a range or bounds pair are one number for every
 element or a sequence of n numbers. ``update`` of a vector state takes a vector law (or a
 scalar, broadcast) and gives every element its law.
+
+Matrices: ``shape=(n, m)`` (or a list of rows as value or initial) declares the elements
+``name[i,j]`` (row-major) and returns a :class:`~smfc_fmi.describe.matrix.Mat`; values and
+bound ends are one number or a list of rows; a signal, output or law of a matrix expression is
+a matrix (a law broadcasts as the element-wise operations do).
 """
 
 from __future__ import annotations
