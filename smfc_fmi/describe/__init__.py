@@ -62,6 +62,8 @@ from .fuzzy_blocks import (
     table_4_4_system,
 )
 from .gradient import antecedent_tuning, derivative
+from .least_squares import LeastSquares, least_squares_law
+from .matrix import Mat, matmul, matrix, outer, trace, transpose
 from .mf import (
     Bell,
     Gaussian,
@@ -98,4 +100,5 @@ __all__ = [
     "direct_adaptive_fuzzy_smc", "fuzzy_estimate", "fuzzy_switching_gains",
     "indirect_adaptive_fuzzy_smc", "pi_switching", "terminal_adaptive_fuzzy_smc",
     "terminal_surface", "zero_mf",
+    "LeastSquares", "least_squares_law", "Mat", "matmul", "matrix", "outer", "trace", "transpose",
 ]

@@ -81,7 +81,7 @@ if str(ROOT) not in sys.path:  # run as a script: import smfc_fmi from this tree
 DIGESTS = Path(__file__).resolve().parent / "digests.json"
 EXAMPLES = ("pendulum_fuzzy_gain.py", "it2_pendulum.py", "mamdani_pendulum.py", "terminal_smc.py",
             "furuta_tune.py", "pendulum_automaton.py", "fel_it2.py", "indirect_adaptive_fuzzy.py",
-            "direct_adaptive_fuzzy.py")
+            "direct_adaptive_fuzzy.py", "least_squares_fuzzy.py")
 #: examples whose golden entries are only some of their runs (the others are variants of the
 #: same blocks; recording all would multiply the 20 s closed loops and their emulated target
 #: runs, 20 to 80 s each): example -> run names
