@@ -1,0 +1,133 @@
+"""The book's headline implementation (Sections 6.5-6.6): the 2-DOF helicopter (fmus/heli2dof,
+the Quanser stand-in of plants.md section 13) under the interval type-2 feedback-error-learning
+controller at T = 15 ms, from the book's test start (pitch 36.5 deg, yaw 40 deg) to 0 deg, with
+the load steps at 40 s and 80 s (Section 6.6.4, Figs. 6.7-6.10).
+
+Each loop (pitch, yaw) is Fig. 6.4: a PD part u_f = k_P e + k_D e' (6.6.1, e = x_d - x, e' the
+backward difference of the 12-bit encoder errors) in parallel with an IT2 zero-order TSK
+network u_n on (e, e') (6.203-6.204); the applied voltage is u_c = u_f - u_n and the PWM duty
+u_c / V_full (24 V at full duty). The network learns from the PD output as the feedback error
+(Theorem 6.7): the consequents by 6.218, theta_ij' = -zeta_ij / (zeta^T zeta) beta sgn(u_f),
+and the learning rate by 6.219, beta' = gamma |u_f| - gamma nu beta (forward Euler, clipped to
+the states' bounds: the projection that keeps them in the box of 6.207). As 6.218 makes
+u_n' = -beta sgn(u_f) whatever the firings, the network integrates the PD's sign at the rate
+beta until u_f is 0 near the encoder's resolution: it learns the trim voltages (gravity,
+m g l = 2.53 N m, and the cross-coupling) and the load steps, which the PD baseline
+(examples/helicopter_pd.py) leaves as offsets. The controller is model free: no feedforward.
+
+Interpretations (the book gives no numbers for k_P, k_D, q, beta, gamma, nu or the MFs; chosen
+here, labelled): three IT2 Gaussian terms with uncertain mean per input (N, Z, P; grade
+exp(-(x - m)^2 / sigma^2), the "sigma2" scale of 6.203), nine rules per loop, q = 0.5 (BMM);
+the centres and spreads stay where they are declared (the antecedent laws 6.212-6.217 need
+membership-function parameters as states: see the report of issue 11). The PD gains are those
+of the baseline.
+"""
+
+from __future__ import annotations
+
+import math
+
+import smfc_fmi as sf
+from smfc_fmi.describe.experiment import Experiment, Plant, Run
+
+T = 0.015
+STOP = 120.0
+V_FULL = 24.0
+#: the load steps of the plant's defaults (fmus/heli2dof/plant.json t_dist1, t_dist2)
+EVENTS = (40.0, 80.0)
+#: PD gains (V/rad, V s/rad) of examples/helicopter_pd.py
+GAINS = {"kp_p": 40.0, "kd_p": 4.3, "kp_y": 20.0, "kd_y": 5.6}
+#: the learning-rate law 6.219 per loop: gamma [1/s], nu [1/V... V/V], beta(0) [V/s], beta_max
+LEARNING = {"p": (2.0, 0.3, 0.5, 20.0), "y": (2.0, 0.5, 0.5, 20.0)}
+#: IT2 terms per input: centres, half-width of the uncertain mean, sigma (per loop: e, e')
+TERMS = {"e": ((-0.4, 0.0, 0.4), 0.05, 0.25), "de": ((-2.0, 0.0, 2.0), 0.2, 1.2)}
+Q_BMM = 0.5
+THETA_MAX = 24.0  # consequent bounds [V]: the drive's full scale
+LABELS = ("N", "Z", "P")
+
+
+def network(name: str) -> sf.IT2FuzzySystem:
+    """The IT2 TSK network of one loop on (e, e'): 3 x 3 rules R_ij, consequents open."""
+    def variable(var: str, span: float) -> sf.Variable:
+        centres, d, sigma = TERMS[var]
+        return sf.Variable(var, (-span, span), {
+            lab: sf.IT2GaussianMean(m - d, m + d, sigma, scale="sigma2")
+            for lab, m in zip(LABELS, centres)})
+
+    table = [[None] * len(LABELS) for _ in LABELS]
+    return sf.IT2FuzzySystem(f"net_{name}", [variable("e", 4.0), variable("de", 20.0)],
+                             sf.grid_rules(table), reducer="bmm", q=Q_BMM)
+
+
+def fel(c: sf.Controller, loop: str, e: object, de: object) -> object:
+    """One feedback-error-learning loop (Fig. 6.4): u_c = u_f - u_n [V] with the PD part,
+    the IT2 network (6.203-6.204) and its learning laws (6.218, 6.219)."""
+    gamma0, nu0, beta0, beta_max = LEARNING[loop]
+    kp = c.parameter(f"kp_{loop}", GAINS[f"kp_{loop}"], range=(0.0, 200.0), description="k_P [V/rad]")
+    kd = c.parameter(f"kd_{loop}", GAINS[f"kd_{loop}"], range=(0.0, 50.0), description="k_D [V s/rad]")
+    gamma = c.parameter(f"gamma_{loop}", gamma0, range=(0.0, 100.0), description="gamma of 6.219")
+    nu = c.parameter(f"nu_{loop}", nu0, range=(0.0, 10.0), description="nu of 6.219")
+    net = network(loop)
+    n = len(net.rules)
+    theta = c.state(f"theta_{loop}", 0.0, (-THETA_MAX, THETA_MAX), shape=(n,),
+                    description="consequents theta_ij [V]")
+    beta = c.state(f"beta_{loop}", beta0, (0.0, beta_max), description="learning rate beta [V/s]")
+    u_f = c.signal(f"u_f_{loop}", kp * e + kd * de, "PD part u_f = k_P e + k_D e' (6.6.1)")
+    zeta = c.signal(f"zeta_{loop}", net.zeta(e, de), "zeta_ij = q zeta_lo + (1 - q) zeta_hi (6.204)")
+    u_n = c.signal(f"u_n_{loop}", net(e, de, consequents=theta), "u_n = sum theta_ij zeta_ij (6.204)")
+    zz = c.signal(f"zz_{loop}", sf.dot(zeta, zeta), "zeta^T zeta (>= 1/n: sum zeta = 1)")
+    push = c.signal(f"push_{loop}", beta * sf.sign(u_f) / zz, "beta sgn(u_f) / zeta^T zeta")
+    c.update(theta, -push * zeta, description="theta' = -zeta beta sgn(u_f) / zeta^T zeta (6.218)")
+    c.update(beta, gamma * abs(u_f) - gamma * nu * beta,
+             description="beta' = gamma |u_f| - gamma nu beta (6.219)")
+    c.output(f"u_n_{loop}", u_n, unit="V")
+    c.output(f"u_f_{loop}", u_f, unit="V")
+    c.output(f"beta_{loop}_out", beta, unit="V/s")
+    c.output(f"consequents_{loop}", theta, unit="V")
+    return c.signal(f"u_c_{loop}", u_f - u_n, "applied u_c = u_f - u_n")
+
+
+def controller() -> sf.Controller:
+    c = sf.Controller("helicopter_fel", sample_time=T,
+                      description="two-loop IT2 feedback-error learning, 2-DOF helicopter (6.5-6.6)")
+    theta = c.input("theta", range=(-math.pi / 2, math.pi / 2), unit="rad",
+                    description="pitch, 12-bit encoder")
+    psi = c.input("psi", range=(-math.pi, math.pi), unit="rad", description="yaw, 12-bit encoder")
+    theta_d = c.input("theta_d", range=(-1.0, 1.0), unit="rad", description="pitch reference")
+    psi_d = c.input("psi_d", range=(-math.pi, math.pi), unit="rad", description="yaw reference")
+    e_p_prev = c.state("e_p_prev", 0.0, bounds=(-4.0, 4.0), description="pitch error at k-1")
+    e_y_prev = c.state("e_y_prev", 0.0, bounds=(-8.0, 8.0), description="yaw error at k-1")
+    first = c.state("first", 1.0, bounds=(0.0, 1.0), description="1 at the first sample")
+    e_p = c.signal("e_p", theta_d - theta, "pitch error e = x_d - x (6.6.1)")
+    e_y = c.signal("e_y", psi_d - psi, "yaw error")
+    de_p = c.signal("de_p", sf.where(first, 0.0, (e_p - e_p_prev) * (1.0 / T)),
+                    "pitch error rate, (e_k - e_k-1) / T")
+    de_y = c.signal("de_y", sf.where(first, 0.0, (e_y - e_y_prev) * (1.0 / T)),
+                    "yaw error rate")
+    u_p = fel(c, "p", e_p, de_p)
+    u_y = fel(c, "y", e_y, de_y)
+    c.update(e_p_prev, e_p, method="assign")
+    c.update(e_y_prev, e_y, method="assign")
+    c.update(first, 0.0, method="assign")
+    c.output("pwm_p", u_p * (1.0 / V_FULL), description="pitch PWM duty (u_c / V_full)")
+    c.output("pwm_y", u_y * (1.0 / V_FULL), description="yaw PWM duty")
+    c.output("e_p", e_p, unit="rad")
+    c.output("e_y", e_y, unit="rad")
+    return c
+
+
+REFERENCES = {"theta_d": lambda t: 0.0, "psi_d": lambda t: 0.0}
+PLANT = Plant("heli2dof")
+
+EXPERIMENT = Experiment(
+    name="helicopter_fel",
+    description="Section 6.6.4 test under IT2 FEL: pitch 36.5 deg and yaw 40 deg to 0, "
+                "load steps at 40 and 80 s",
+    runs=[Run(name="fel", controller=controller(), plant=PLANT,
+              measure={"theta": "theta", "psi": "psi"},
+              actuate={"pwm_p": "pwm_p", "pwm_y": "pwm_y"}, references=REFERENCES,
+              stop_time=STOP, track={"theta": "theta_d", "psi": "psi_d"},
+              control=["pwm_p", "pwm_y"],
+              # the PD part is the sliding variable (6.209: u_f = k_D S_p)
+              surface="u_f_p", boundary=0.5)],
+)
