@@ -35,15 +35,17 @@ STOP = 120.0
 V_FULL = 24.0
 #: the load steps of the plant's defaults (fmus/heli2dof/plant.json t_dist1, t_dist2)
 EVENTS = (40.0, 80.0)
+#: the settling band of both angles: 1.5 encoder counts (12 bits), so |e| <= 1 count inside
+BAND = 1.5 * 2 * math.pi / 4096
 #: PD gains (V/rad, V s/rad) of examples/helicopter_pd.py
 GAINS = {"kp_p": 40.0, "kd_p": 4.3, "kp_y": 20.0, "kd_y": 5.6}
 #: the learning-rate law 6.219 per loop: gamma [1/s], nu [1/V... V/V], beta(0) [V/s], beta_max
 LEARNING = {"p": (2.0, 0.3, 0.5, 20.0), "y": (2.0, 0.5, 0.5, 20.0)}
 #: IT2 terms per input: centres, half-width of the uncertain mean, sigma (per loop: e, e')
-TERMS = {"e": ((-0.4, 0.0, 0.4), 0.05, 0.25), "de": ((-2.0, 0.0, 2.0), 0.2, 1.2)}
+TERMS = {"e": ((-0.4, 0.0, 0.4), 0.05, 0.3), "de": ((-1.0, 1.0), 0.2, 1.5)}
 Q_BMM = 0.5
 THETA_MAX = 24.0  # consequent bounds [V]: the drive's full scale
-LABELS = ("N", "Z", "P")
+LABELS = {3: ("N", "Z", "P"), 2: ("N", "P")}
 
 
 def network(name: str) -> sf.IT2FuzzySystem:
@@ -52,9 +54,9 @@ def network(name: str) -> sf.IT2FuzzySystem:
         centres, d, sigma = TERMS[var]
         return sf.Variable(var, (-span, span), {
             lab: sf.IT2GaussianMean(m - d, m + d, sigma, scale="sigma2")
-            for lab, m in zip(LABELS, centres)})
+            for lab, m in zip(LABELS[len(centres)], centres)})
 
-    table = [[None] * len(LABELS) for _ in LABELS]
+    table = [[None] * len(TERMS["de"][0]) for _ in TERMS["e"][0]]
     return sf.IT2FuzzySystem(f"net_{name}", [variable("e", 4.0), variable("de", 20.0)],
                              sf.grid_rules(table), reducer="bmm", q=Q_BMM)
 
@@ -73,8 +75,11 @@ def fel(c: sf.Controller, loop: str, e: object, de: object) -> object:
                     description="consequents theta_ij [V]")
     beta = c.state(f"beta_{loop}", beta0, (0.0, beta_max), description="learning rate beta [V/s]")
     u_f = c.signal(f"u_f_{loop}", kp * e + kd * de, "PD part u_f = k_P e + k_D e' (6.6.1)")
-    zeta = c.signal(f"zeta_{loop}", net.zeta(e, de), "zeta_ij = q zeta_lo + (1 - q) zeta_hi (6.204)")
-    u_n = c.signal(f"u_n_{loop}", net(e, de, consequents=theta), "u_n = sum theta_ij zeta_ij (6.204)")
+    span_e, span_de = (TERMS[v][0][-1] + TERMS[v][1] for v in ("e", "de"))
+    x1 = c.signal(f"x1_{loop}", sf.clip(e, -span_e, span_e), "e on the network's span")
+    x2 = c.signal(f"x2_{loop}", sf.clip(de, -span_de, span_de), "e' on the network's span")
+    zeta = c.signal(f"zeta_{loop}", net.zeta(x1, x2), "zeta_ij = q zeta_lo + (1 - q) zeta_hi (6.204)")
+    u_n = c.signal(f"u_n_{loop}", net(x1, x2, consequents=theta), "u_n = sum theta_ij zeta_ij (6.204)")
     zz = c.signal(f"zz_{loop}", sf.dot(zeta, zeta), "zeta^T zeta (>= 1/n: sum zeta = 1)")
     push = c.signal(f"push_{loop}", beta * sf.sign(u_f) / zz, "beta sgn(u_f) / zeta^T zeta")
     c.update(theta, -push * zeta, description="theta' = -zeta beta sgn(u_f) / zeta^T zeta (6.218)")
@@ -129,5 +134,8 @@ EXPERIMENT = Experiment(
               stop_time=STOP, track={"theta": "theta_d", "psi": "psi_d"},
               control=["pwm_p", "pwm_y"],
               # the PD part is the sliding variable (6.209: u_f = k_D S_p)
-              surface="u_f_p", boundary=0.5)],
+              surface="u_f_p", boundary=1.0,
+              # settling and recovery: |e| below 2 encoder counts (0.176 deg)
+              events=EVENTS, band=BAND,
+              labels={"theta": "pitch", "psi": "yaw", "pwm_p": "pitch", "pwm_y": "yaw"})],
 )

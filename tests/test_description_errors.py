@@ -662,6 +662,9 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("run_actuate", _replace_run(actuate={"u": "nope"}), r"\.actuate\[u\]$"),
         ("run_surface", _replace_run(surface="nope"), r"\.surface/control$"),
         ("run_track", lambda: dataclasses.replace(_run(), track={"theta": "nope"}), r"\.track\[theta\]$"),
+        ("run_events", _replace_run(events=(2.0, 1.0), band=0.1), r"\.events$"),
+        ("run_events_band", _replace_run(events=(1.0,)), r"\.band$"),
+        ("run_labels", _replace_run(labels={"nope": "x"}), r"\.labels\[nope\]$"),
         ("run_reference", lambda: dataclasses.replace(
             _run(), references={**_run().references, "theta_d": lambda t: math.nan}),
          r"\.references\[theta_d\]$"),

@@ -66,8 +66,9 @@ def test_summarize_one_output() -> None:
                  u=[0.0, 1.0, -1.0, 1.0, -3.0])
     got = summarize(_run({"y": "r"}, ["u"]), traj)
     # |e| = 1, 1, 2, 0, 0.25: 0.5 (1 + 1.5 + 1 + 0.125) = 1.8125; TV(u) = 1 + 2 + 2 + 4 = 9 / 2 s
+    # effort: u^2 = 0, 1, 1, 1, 9: 0.25 (0 + 1 + 1 + 1 + 1 + 1 + 1 + 9) = 3.75
     assert got == {"iae": 1.8125, "final_abs_error": 0.25, "reaching_time": 1.0,
-                   "chattering": 4.5, "max_abs_u": 3.0}
+                   "chattering": 4.5, "max_abs_u": 3.0, "effort": 3.75}
 
 
 def test_summarize_suffixes_and_non_finite() -> None:
@@ -79,4 +80,6 @@ def test_summarize_suffixes_and_non_finite() -> None:
                    "iae_y2": 4.0, "final_abs_error_y2": 4.0,   # (0+2)/2 + (2+4)/2
                    "reaching_time": 0.0,
                    "chattering_u1": 1.0, "max_abs_u_u1": 1.0,   # TV 2 over 2 s
-                   "chattering_u2": None, "max_abs_u_u2": None}  # infinite: null in the JSON
+                   "effort_u1": 1.0,                            # u1^2 = 0, 1, 0
+                   "chattering_u2": None, "max_abs_u_u2": None,  # infinite: null in the JSON
+                   "effort_u2": None}

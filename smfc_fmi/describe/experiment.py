@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from ..errors import DescriptionError
-from .checks import identifier, positive
+from .checks import finite, identifier, positive
 from .controller import Controller
 from .plant import Plant
 from .system import Source, System, master_name
@@ -25,7 +25,11 @@ class Run:
     outputs, ``references`` the remaining controller inputs to functions of time.
     ``track`` maps plant outputs to the reference input they follow (for iae and final error),
     ``surface`` names the controller output that is the sliding variable and ``boundary`` the
-    |s| level used for the reaching time; ``control`` lists the control outputs (chattering).
+    |s| level used for the reaching time; ``control`` lists the control outputs (chattering,
+    effort). ``events`` are the times of disturbances (load steps) and ``band`` the |error|
+    level of the settling time (before the first event) and of each event's recovery time;
+    ``labels`` renames the metric suffix of a tracked or control output
+    (``{"theta": "pitch"}``: ``final_abs_error_pitch``).
     """
 
     name: str
@@ -42,12 +46,16 @@ class Run:
     description: str = ""
     #: "gauss-seidel" (the exchange ordered by feedthrough) or "jacobi" (see describe/system.py)
     master: str = "gauss-seidel"
+    events: Sequence[float] = ()
+    band: float | None = None
+    labels: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         identifier("run.name", self.name)
         master_name(f"run[{self.name}].master", self.master)
         positive(f"run[{self.name}].stop_time", self.stop_time)
         positive(f"run[{self.name}].boundary", self.boundary)
+        self._check_metrics()
         c = self.controller
         ins = {q.name for q in c.inputs}
         outs = {o[0] for o in c.outputs}
@@ -71,6 +79,24 @@ class Run:
                 raise DescriptionError(f"run[{self.name}].references[{k}]", fn,
                                        "must be a function of time with finite values")
         self._check_plant()
+
+    def _check_metrics(self) -> None:
+        """``events`` increasing times within the run, ``band`` > 0 when given (it is needed
+        with events), ``labels`` identifiers of tracked or control outputs."""
+        w = f"run[{self.name}]"
+        ev = [finite(f"{w}.events[{i}]", t) for i, t in enumerate(self.events)]
+        if any(not 0.0 < t < self.stop_time for t in ev) or any(b <= a for a, b in zip(ev, ev[1:])):
+            raise DescriptionError(f"{w}.events", ev, f"must increase within (0, {self.stop_time})")
+        object.__setattr__(self, "events", tuple(ev))
+        if self.band is not None:
+            positive(f"{w}.band", self.band)
+        elif ev:
+            raise DescriptionError(f"{w}.band", None, "events need a band (the recovery level)")
+        for k, v in self.labels.items():
+            if k not in self.track and k not in self.control:
+                raise DescriptionError(f"{w}.labels[{k}]", k, "is neither tracked nor a control")
+            identifier(f"{w}.labels[{k}]", v)
+        object.__setattr__(self, "labels", dict(self.labels))
 
     def _check_plant(self) -> None:
         """The wiring against the plant's interface: measured and tracked names are real

@@ -17,7 +17,7 @@ from typing import Any
 
 from ..build.cffi_build import build_controller
 from ..plan import Plan
-from ..target.build import MCUS, build_target
+from ..target.build import MCUS, actuated, build_target
 from ..target.pil import PilSession
 from .loop import Trajectory, closed_loop
 from .metrics import summarize
@@ -29,8 +29,9 @@ from .sil import SteppedController
 class PilStepper:
     """A :class:`~smfc_fmi.sim.sil.Stepper` over the PIL image: doubles in, doubles out."""
 
-    def __init__(self, plan: Plan, numeric: str, out_dir: Path, mcu: str = "lpc1768") -> None:
-        self.tb = build_target(plan, numeric, out_dir, mcu)
+    def __init__(self, plan: Plan, numeric: str, out_dir: Path, mcu: str = "lpc1768",
+                 pwm: Sequence[str] | None = None) -> None:
+        self.tb = build_target(plan, numeric, out_dir, mcu, pwm=pwm)
         self.host = build_controller(plan, numeric)  # its double boundary (conversions) only
         self.scale = output_scales(plan, self.host.fixed)
         self.clock_hz = float(MCUS[mcu]["clock_hz"])
@@ -56,7 +57,8 @@ def pil_run(run: Any, plan: Plan, numeric: str = "q16.16", delay: bool = False,
     """``run`` with the controller on the emulated core against the plant FMU, SIL in
     lockstep: the trajectory and a report (lockstep against SIL, cycles, the delay used)."""
     with tempfile.TemporaryDirectory(prefix="smfc_pil_") as td:
-        stepper = PilStepper(plan, numeric, Path(out_dir) if out_dir else Path(td))
+        stepper = PilStepper(plan, numeric, Path(out_dir) if out_dir else Path(td),
+                             pwm=actuated(run))
         ctrl = SteppedController(plan, stepper, build_controller(plan, numeric))
         plant = plant_component(run.plant)
         try:

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from ..plan import Plan
-from ..target.build import build_target, check_numeric
+from ..target.build import actuated, build_target, check_numeric
 from ..target.cortex_m3 import MAX_SHARE
 from ..target.emulate import emulate
 from ..target.report import cost_report
@@ -31,10 +31,11 @@ def target_report(plan: Plan, numeric: str, out_dir: str | Path, run: Any = None
     and, when given, of ``period``; the report ``fits`` when the pessimistic worst step takes
     at most ``max_share`` of the sample time. ``progress(stage, fraction)`` reports the
     emulation runs ("bit-exactness", "profile"). ``full_scale``/``fault_action`` configure the
-    integration skeleton (:func:`smfc_fmi.target.build.render_skeleton`)."""
+    integration skeleton (:func:`smfc_fmi.target.build.render_skeleton`), whose PWM outputs
+    are the ones ``run`` actuates its plant with."""
     check_numeric(numeric)
     tb = build_target(plan, numeric, out_dir, mcu, cc, full_scale=full_scale,
-                      fault_action=fault_action)
+                      fault_action=fault_action, pwm=actuated(run))
     rec = record(plan, numeric, run, steps)
 
     def stage(name: str) -> Callable[[float], None] | None:

@@ -75,8 +75,9 @@ def _skeleton_context(plan: Plan, numeric: str, encoders: Sequence[str] | None,
     if encoders is None:
         encoders = [q.name for q in ins if q.unit == "rad"
                     and not q.name.endswith("_d")][:2] or [ins[0].name]
-    if pwm is None:
-        pwm = [o.name for o in outs if o.unit][:len(PWM_DIRECTION_PINS)] or [outs[0].name]
+    if pwm is None:  # scalar outputs with a unit (a vector element is no PWM channel)
+        pwm = [o.name for o in outs if o.unit and "[" not in o.name][:len(PWM_DIRECTION_PINS)] \
+            or [outs[0].name]
     if fault_action not in FAULT_ACTIONS:
         raise DescriptionError("fault_action", fault_action, f"must be one of {FAULT_ACTIONS}")
     scales = dict(full_scale or {})
@@ -150,11 +151,18 @@ def render_skeleton(plan: Plan, numeric: str, encoders: Sequence[str] | None = N
                     fault_action: str = "zero") -> str:
     """Text of ``main_lpc1768.c``: the loop at the sample time around ``NAME_step`` (see its
     header). ``encoders``: the inputs read from the AS5045s (default: the first two inputs in
-    rad not named ``*_d``); ``pwm``: the outputs driven on PWM1.1.. (default: the outputs with
-    a unit); ``full_scale``: the value of each PWM output at 100 % duty (default 1.0);
+    rad not named ``*_d``); ``pwm``: the outputs driven on PWM1.1.. (default: the scalar
+    outputs with a unit; :func:`actuated` gives a run's actuator outputs); ``full_scale``: the value of each PWM output at 100 % duty (default 1.0);
     ``fault_action``: ``zero`` drive or ``hold`` the last good drive when a step flags."""
     return environment().get_template("lpc1768/main_lpc1768.c.j2").render(
         _skeleton_context(plan, numeric, encoders, pwm, full_scale, fault_action))
+
+
+def actuated(run: Any) -> list[str] | None:
+    """The controller outputs a closed-loop run drives its plant with (``run.actuate``), in
+    order: the skeleton's PWM outputs; None without a run."""
+    act = getattr(run, "actuate", None)
+    return list(act.values()) if act else None
 
 
 def check_numeric(numeric: str) -> str:
@@ -165,10 +173,10 @@ def check_numeric(numeric: str) -> str:
 
 def build_target(plan: Plan, numeric: str, out_dir: str | Path, mcu: str = "lpc1768",
                  cc: str | None = None, full_scale: Mapping[str, float] | None = None,
-                 fault_action: str = "zero") -> TargetBuild:
+                 fault_action: str = "zero", pwm: Sequence[str] | None = None) -> TargetBuild:
     """Write and cross-compile the controller, the harness and the integration skeleton
-    (``full_scale``, ``fault_action``: see :func:`render_skeleton`; the skeleton links with
-    ``lpc1768_fw.ld``, which reserves the CRP word)."""
+    (``pwm``, ``full_scale``, ``fault_action``: see :func:`render_skeleton`; the skeleton links
+    with ``lpc1768_fw.ld``, which reserves the CRP word)."""
     check_numeric(numeric)
     if mcu not in MCUS:
         raise DescriptionError("mcu", mcu, f"must be one of {tuple(MCUS)}")
@@ -183,7 +191,8 @@ def build_target(plan: Plan, numeric: str, out_dir: str | Path, mcu: str = "lpc1
     ld = env.get_template("lpc1768/lpc1768.ld.j2")
     (out / "lpc1768.ld").write_text(ld.render(ctx, crp=False))
     (out / "lpc1768_fw.ld").write_text(ld.render(ctx, crp=True))
-    (out / "main_lpc1768.c").write_text(render_skeleton(plan, numeric, full_scale=full_scale,
+    (out / "main_lpc1768.c").write_text(render_skeleton(plan, numeric, pwm=pwm,
+                                                        full_scale=full_scale,
                                                         fault_action=fault_action))
     for f in ("smfc_lpc1768.c", "smfc_lpc1768.h"):
         (out / f).write_text((runtime_dir() / f).read_text())
@@ -205,5 +214,5 @@ def build_target(plan: Plan, numeric: str, out_dir: str | Path, mcu: str = "lpc1
 
 
 __all__ = ["FAULT_ACTIONS", "MCUS", "PWM_DIRECTION_PINS", "TARGET_NUMERICS", "TargetBuild",
-           "build_target",
+           "actuated", "build_target",
            "check_numeric", "is_fixed", "render_skeleton"]
