@@ -83,7 +83,8 @@ def test_settling_and_recovery_times_per_event() -> None:
 
 
 def test_effort_is_the_trapezoid_of_u_squared() -> None:
-    assert effort(T, np.array([1.0, -1.0, 0.0, 2.0])) == 0.25 + 0.25 + 2.0
+    # u^2 = 1, 1, 0, 4: 0.5 (1 + 1) / 2 + 0.5 (1 + 0) / 2 + 1.0 (0 + 4) / 2
+    assert effort(T, np.array([1.0, -1.0, 0.0, 2.0])) == 2.75
 
 
 def test_labels_name_the_suffixes_and_a_band_adds_event_metrics() -> None:
