@@ -16,11 +16,19 @@ m g l = 2.53 N m, and the cross-coupling) and the load steps, which the PD basel
 (examples/helicopter_pd.py) leaves as offsets. The controller is model free: no feedforward.
 
 Interpretations (the book gives no numbers for k_P, k_D, q, beta, gamma, nu or the MFs; chosen
-here, labelled): three IT2 Gaussian terms with uncertain mean per input (N, Z, P; grade
-exp(-(x - m)^2 / sigma^2), the "sigma2" scale of 6.203), nine rules per loop, q = 0.5 (BMM);
-the centres and spreads stay where they are declared (the antecedent laws 6.212-6.217 need
-membership-function parameters as states: see the report of issue 11). The PD gains are those
-of the baseline.
+here, labelled): IT2 Gaussian terms with uncertain mean (grade exp(-(x - m)^2 / sigma^2), the
+"sigma2" scale of 6.203), three on e (N, Z, P) and two on e' (N, P): I x J = 3 x 2 rules per
+loop, q = 0.5 (BMM). The network sees e and e' clipped to the span of its terms (outermost
+centre + half-width), where some rule's upper firing is at least 1/2: 3 x 3 rules or
+unclipped inputs cost 23-36k cycles a step on the LPC1768 (the far-tail path), above the
+1.5 % of 15 ms this loop is held to; this network takes 17.5k (1.2 %). The centres and
+spreads stay where they are declared (the antecedent laws 6.212-6.217 need
+membership-function parameters as states). The PD gains are those of the baseline; the
+learning-rate law per loop is LEARNING (gamma, nu, beta(0), beta_max).
+
+Metrics (summary.json, per numeric under "sil"): final_abs_error_pitch/_yaw [rad], the
+settling time and, per load step, the recovery time and peak error of each angle (|e| below
+BAND, 1.5 encoder counts), chattering and effort (integral of the duty squared) per motor.
 """
 
 from __future__ import annotations
@@ -39,7 +47,7 @@ EVENTS = (40.0, 80.0)
 BAND = 1.5 * 2 * math.pi / 4096
 #: PD gains (V/rad, V s/rad) of examples/helicopter_pd.py
 GAINS = {"kp_p": 40.0, "kd_p": 4.3, "kp_y": 20.0, "kd_y": 5.6}
-#: the learning-rate law 6.219 per loop: gamma [1/s], nu [1/V... V/V], beta(0) [V/s], beta_max
+#: the learning-rate law 6.219 per loop: gamma [1/V], nu [V s/V], beta(0) and beta_max [V/s]
 LEARNING = {"p": (2.0, 0.3, 0.5, 20.0), "y": (2.0, 0.5, 0.5, 20.0)}
 #: IT2 terms per input: centres, half-width of the uncertain mean, sigma (per loop: e, e')
 TERMS = {"e": ((-0.4, 0.0, 0.4), 0.05, 0.3), "de": ((-1.0, 1.0), 0.2, 1.5)}
@@ -48,16 +56,22 @@ THETA_MAX = 24.0  # consequent bounds [V]: the drive's full scale
 LABELS = {3: ("N", "Z", "P"), 2: ("N", "P")}
 
 
+def span(var: str) -> float:
+    """The network's universe of ``var``: +-(outermost centre + half-width)."""
+    centres, d, _ = TERMS[var]
+    return max(abs(m) for m in centres) + d
+
+
 def network(name: str) -> sf.IT2FuzzySystem:
-    """The IT2 TSK network of one loop on (e, e'): 3 x 3 rules R_ij, consequents open."""
-    def variable(var: str, span: float) -> sf.Variable:
+    """The IT2 TSK network of one loop on (e, e'): I x J rules R_ij, consequents open."""
+    def variable(var: str) -> sf.Variable:
         centres, d, sigma = TERMS[var]
-        return sf.Variable(var, (-span, span), {
+        return sf.Variable(var, (-span(var), span(var)), {
             lab: sf.IT2GaussianMean(m - d, m + d, sigma, scale="sigma2")
             for lab, m in zip(LABELS[len(centres)], centres)})
 
     table = [[None] * len(TERMS["de"][0]) for _ in TERMS["e"][0]]
-    return sf.IT2FuzzySystem(f"net_{name}", [variable("e", 4.0), variable("de", 20.0)],
+    return sf.IT2FuzzySystem(f"net_{name}", [variable("e"), variable("de")],
                              sf.grid_rules(table), reducer="bmm", q=Q_BMM)
 
 
@@ -75,9 +89,8 @@ def fel(c: sf.Controller, loop: str, e: object, de: object) -> object:
                     description="consequents theta_ij [V]")
     beta = c.state(f"beta_{loop}", beta0, (0.0, beta_max), description="learning rate beta [V/s]")
     u_f = c.signal(f"u_f_{loop}", kp * e + kd * de, "PD part u_f = k_P e + k_D e' (6.6.1)")
-    span_e, span_de = (TERMS[v][0][-1] + TERMS[v][1] for v in ("e", "de"))
-    x1 = c.signal(f"x1_{loop}", sf.clip(e, -span_e, span_e), "e on the network's span")
-    x2 = c.signal(f"x2_{loop}", sf.clip(de, -span_de, span_de), "e' on the network's span")
+    x1 = c.signal(f"x1_{loop}", sf.clip(e, -span("e"), span("e")), "e on the network's universe")
+    x2 = c.signal(f"x2_{loop}", sf.clip(de, -span("de"), span("de")), "e' on the network's universe")
     zeta = c.signal(f"zeta_{loop}", net.zeta(x1, x2), "zeta_ij = q zeta_lo + (1 - q) zeta_hi (6.204)")
     u_n = c.signal(f"u_n_{loop}", net(x1, x2, consequents=theta), "u_n = sum theta_ij zeta_ij (6.204)")
     zz = c.signal(f"zz_{loop}", sf.dot(zeta, zeta), "zeta^T zeta (>= 1/n: sum zeta = 1)")

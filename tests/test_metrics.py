@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 
 from smfc_fmi.sim.loop import Trajectory
-from smfc_fmi.sim.metrics import (chattering, effort, event_metrics, iae, reaching_time, settling,
-                                summarize)
+from smfc_fmi.sim.metrics import chattering, effort, event_metrics, iae, reaching_time, settling, summarize
 
 pytestmark = pytest.mark.unit
 

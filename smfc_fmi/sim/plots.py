@@ -49,6 +49,33 @@ def plot_run(run: Run, traj: Trajectory, path: Path) -> Path:
     return path
 
 
+def plot_events(run: Run, traj: Trajectory, stem: Path, before: float = 5.0,
+                after: float = 15.0) -> list[Path]:
+    """Per event of ``run.events`` (a load step), ``<stem>_event<k>.png``: the tracked outputs,
+    their references and the controls from ``before`` s before to ``after`` s after it (the
+    book's Figs. 6.8-6.9; the control axes are the magnified view of Fig. 6.10)."""
+    paths = []
+    t = traj.time
+    for k, at in enumerate(getattr(run, "events", ()), start=1):
+        sel = (t >= at - before) & (t <= at + after)
+        names = [[y, r] for y, r in run.track.items()] + [[u] for u in run.control]
+        fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.0 * len(names)), sharex=True)
+        for ax, group in zip(axes, names):
+            for n in group:
+                ax.plot(t[sel], traj[n][sel], lw=0.8, label=n)
+            ax.axvline(at, color="grey", lw=0.5, ls="--")
+            ax.grid(True, lw=0.3)
+            ax.legend(fontsize=7, loc="upper right")
+        axes[-1].set_xlabel("time [s]")
+        fig.suptitle(f"{run.name}: event {k} at {at:g} s", fontsize=10)
+        fig.tight_layout()
+        path = stem.parent / f"{stem.name}_event{k}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
 def plot_comparison(runs: Mapping[str, tuple[Run, Trajectory]], path: Path) -> Path:
     """All runs overlaid: tracking error, control, sliding variable and every other output."""
     first_run, first_traj = next(iter(runs.values()))

@@ -26,7 +26,7 @@ from .metrics import summarize
 from .overrides import split, with_plant_parameters
 from .pil import pil_summary
 from .plant import copy_plant_fmu, plant_component
-from .plots import plot_comparison, plot_run
+from .plots import plot_comparison, plot_events, plot_run
 from .sil import set_parameters, sil_controller
 from .system_run import run_by_system, system_entry
 
@@ -184,6 +184,7 @@ def run_experiment(exp: Experiment, out: str | Path, numerics: Sequence[str] = N
         summary["runs"][run.name] = metrics
         if plots:
             plot_run(run, traj, out / f"{run.name}.png")
+            plot_events(run, traj, out / run.name)
             if plan.fuzzy_systems:
                 plot_plan(plan, out / "fuzzy" / run.name)
         done[run.name] = (run, traj)
