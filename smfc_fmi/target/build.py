@@ -153,7 +153,8 @@ def render_skeleton(plan: Plan, numeric: str, encoders: Sequence[str] | None = N
     header). ``encoders``: the inputs read from the AS5045s (default: the first two inputs in
     rad not named ``*_d``); ``pwm``: the outputs driven on PWM1.1.. (default: the scalar
     outputs with a unit; :func:`actuated` gives a run's actuator outputs); ``full_scale``: the
-    value of each PWM output at 100 % duty (default 1.0); ``fault_action``: ``zero`` drive or ``hold`` the last good drive when a step flags."""
+    value of each PWM output at 100 % duty (default 1.0); ``fault_action``: ``zero`` drive or
+    ``hold`` the last good drive when a step flags."""
     return environment().get_template("lpc1768/main_lpc1768.c.j2").render(
         _skeleton_context(plan, numeric, encoders, pwm, full_scale, fault_action))
 
