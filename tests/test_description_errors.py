@@ -907,6 +907,7 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
          r"^source\.csv\[s\.csv\]\.columns$"),
         ("source_csv_value", _csv(tmp, "time,w\n0,x\n"), r"^source\.csv\[s\.csv\]\[w\]$"),
         ("fault_value", lambda: sf.Fault(1.0, math.inf), r"^fault\.value$"),
+        ("fault_duration", lambda: sf.Fault(1.0, duration=0.0), r"^fault\.duration$"),
         ("channel_add", lambda: sf.Channel(add=lambda t: math.nan), r"^channel\.add$"),
         ("channel_fault", lambda: sf.Channel(fault=1.0), r"^channel\.fault$"),
         ("system_port_syntax", _sys(conns=[("ptheta", "k.x")]), r"^system\[s\]\.connections$"),

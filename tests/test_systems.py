@@ -165,6 +165,8 @@ def test_channel_faults() -> None:
     assert run(Channel(lambda t: 10 * t), xs) == [1.0, 7.0, 13.0, 19.0]
     assert run(Channel(fault=Fault(1.0, 9.0)), xs) == [1.0, 2.0, 9.0, 9.0]
     assert run(Channel(fault=Fault(1.0)), xs) == [1.0, 2.0, 2.0, 2.0]  # stuck at the last value
+    # stuck for 1 s (t = 1.0 and 1.5), then working again
+    assert run(Channel(fault=Fault(1.0, duration=1.0)), xs + [5.0]) == [1.0, 2.0, 2.0, 2.0, 5.0]
     dead = run(Channel(fault=Fault(0.5, math.nan)), xs)
     assert dead[0] == 1.0 and all(math.isnan(v) for v in dead[1:])
     src = SourceComponent(Source({"w": lambda t: t}), 0.1)

@@ -81,12 +81,13 @@ class Run:
         self._check_plant()
 
     def _check_metrics(self) -> None:
-        """``events`` increasing times within the run, ``band`` > 0 when given (it is needed
-        with events), ``labels`` identifiers of tracked or control outputs."""
+        """``events`` positive increasing times (those after the stop time, as in a shortened
+        run, get None figures), ``band`` > 0 when given (needed with events), ``labels``
+        identifiers of tracked or control outputs."""
         w = f"run[{self.name}]"
         ev = [finite(f"{w}.events[{i}]", t) for i, t in enumerate(self.events)]
-        if any(not 0.0 < t < self.stop_time for t in ev) or any(b <= a for a, b in zip(ev, ev[1:])):
-            raise DescriptionError(f"{w}.events", ev, f"must increase within (0, {self.stop_time})")
+        if any(t <= 0.0 for t in ev) or any(b <= a for a, b in zip(ev, ev[1:])):
+            raise DescriptionError(f"{w}.events", ev, "must be positive and increasing")
         object.__setattr__(self, "events", tuple(ev))
         if self.band is not None:
             positive(f"{w}.band", self.band)

@@ -134,21 +134,28 @@ class Source:
 
 @dataclass(frozen=True)
 class Fault:
-    """From time ``at`` on, a channel's output is ``value`` (a stuck sensor or actuator;
-    ``math.nan`` for a dead one), or with ``value=None`` stays at its last value before ``at``."""
+    """From time ``at`` on (for ``duration`` seconds when given, then the channel works
+    again), a channel's output is ``value`` (a stuck sensor or actuator; ``math.nan`` for a
+    dead one), or with ``value=None`` stays at its last value before ``at``."""
 
     at: float
     value: float | None = None
+    duration: float | None = None
 
     def __post_init__(self) -> None:
         nonnegative("fault.at", self.at)
+        if self.duration is not None:
+            positive("fault.duration", self.duration)
         if self.value is not None and not (isinstance(self.value, (int, float))
                                            and not isinstance(self.value, bool)
                                            and not math.isinf(self.value)):
             raise DescriptionError("fault.value", self.value, "expected a finite number, NaN or None")
 
     def active(self, t: float) -> bool:
-        return t >= self.at - 1e-9 * max(1.0, abs(self.at))
+        def reached(x: float) -> bool:
+            return t >= x - 1e-9 * max(1.0, abs(x))
+
+        return reached(self.at) and (self.duration is None or not reached(self.at + self.duration))
 
 
 @dataclass(frozen=True, eq=False)
