@@ -49,60 +49,29 @@ BAND = 1.5 * 2 * math.pi / 4096
 GAINS = {"kp_p": 40.0, "kd_p": 4.3, "kp_y": 20.0, "kd_y": 5.6}
 #: the learning-rate law 6.219 per loop: gamma [1/V], nu [V s/V], beta(0) and beta_max [V/s]
 LEARNING = {"p": (2.0, 0.3, 0.5, 20.0), "y": (2.0, 0.5, 0.5, 20.0)}
-#: IT2 terms per input: centres, half-width of the uncertain mean, sigma (per loop: e, e')
-TERMS = {"e": ((-0.4, 0.0, 0.4), 0.05, 0.3), "de": ((-1.0, 1.0), 0.2, 1.5)}
-Q_BMM = 0.5
+#: the IT2 network per loop (sf.fel_it2): I x J terms on (e, e'), their universes (the centres
+#: spread evenly over them), the uncertain-mean half-width as a fraction of the spacing, the
+#: spreads sigma0 (6.203, exp(-(x - m)^2 / sigma^2)), and the antecedent rates beta1, beta2
+NETWORK = {"terms": (3, 2), "e_range": (-0.6, 0.6), "de_range": (-1.0, 1.0), "spread": 0.1,
+           "sigma": (0.6, 2.0), "q": 0.5, "beta1": 0.001, "beta2": 0.001}
 THETA_MAX = 24.0  # consequent bounds [V]: the drive's full scale
-LABELS = {3: ("N", "Z", "P"), 2: ("N", "P")}
-
-
-def span(var: str) -> float:
-    """The network's universe of ``var``: +-(outermost centre + half-width)."""
-    centres, d, _ = TERMS[var]
-    return max(abs(m) for m in centres) + d
-
-
-def network(name: str) -> sf.IT2FuzzySystem:
-    """The IT2 TSK network of one loop on (e, e'): I x J rules R_ij, consequents open."""
-    def variable(var: str) -> sf.Variable:
-        centres, d, sigma = TERMS[var]
-        return sf.Variable(var, (-span(var), span(var)), {
-            lab: sf.IT2GaussianMean(m - d, m + d, sigma, scale="sigma2")
-            for lab, m in zip(LABELS[len(centres)], centres)})
-
-    table = [[None] * len(TERMS["de"][0]) for _ in TERMS["e"][0]]
-    return sf.IT2FuzzySystem(f"net_{name}", [variable("e"), variable("de")],
-                             sf.grid_rules(table), reducer="bmm", q=Q_BMM)
 
 
 def fel(c: sf.Controller, loop: str, e: object, de: object) -> object:
-    """One feedback-error-learning loop (Fig. 6.4): u_c = u_f - u_n [V] with the PD part,
-    the IT2 network (6.203-6.204) and its learning laws (6.218, 6.219)."""
-    gamma0, nu0, beta0, beta_max = LEARNING[loop]
-    kp = c.parameter(f"kp_{loop}", GAINS[f"kp_{loop}"], range=(0.0, 200.0), description="k_P [V/rad]")
-    kd = c.parameter(f"kd_{loop}", GAINS[f"kd_{loop}"], range=(0.0, 50.0), description="k_D [V s/rad]")
-    gamma = c.parameter(f"gamma_{loop}", gamma0, range=(0.0, 100.0), description="gamma of 6.219")
-    nu = c.parameter(f"nu_{loop}", nu0, range=(0.0, 10.0), description="nu of 6.219")
-    net = network(loop)
-    n = len(net.rules)
-    theta = c.state(f"theta_{loop}", 0.0, (-THETA_MAX, THETA_MAX), shape=(n,),
-                    description="consequents theta_ij [V]")
-    beta = c.state(f"beta_{loop}", beta0, (0.0, beta_max), description="learning rate beta [V/s]")
-    u_f = c.signal(f"u_f_{loop}", kp * e + kd * de, "PD part u_f = k_P e + k_D e' (6.6.1)")
-    x1 = c.signal(f"x1_{loop}", sf.clip(e, -span("e"), span("e")), "e on the network's universe")
-    x2 = c.signal(f"x2_{loop}", sf.clip(de, -span("de"), span("de")), "e' on the network's universe")
-    zeta = c.signal(f"zeta_{loop}", net.zeta(x1, x2), "zeta_ij = q zeta_lo + (1 - q) zeta_hi (6.204)")
-    u_n = c.signal(f"u_n_{loop}", net(x1, x2, consequents=theta), "u_n = sum theta_ij zeta_ij (6.204)")
-    zz = c.signal(f"zz_{loop}", sf.dot(zeta, zeta), "zeta^T zeta (>= 1/n: sum zeta = 1)")
-    push = c.signal(f"push_{loop}", beta * sf.sign(u_f) / zz, "beta sgn(u_f) / zeta^T zeta")
-    c.update(theta, -push * zeta, description="theta' = -zeta beta sgn(u_f) / zeta^T zeta (6.218)")
-    c.update(beta, gamma * abs(u_f) - gamma * nu * beta,
-             description="beta' = gamma |u_f| - gamma nu beta (6.219)")
-    c.output(f"u_n_{loop}", u_n, unit="V")
-    c.output(f"u_f_{loop}", u_f, unit="V")
-    c.output(f"beta_{loop}_out", beta, unit="V/s")
-    c.output(f"consequents_{loop}", theta, unit="V")
-    return c.signal(f"u_c_{loop}", u_f - u_n, "applied u_c = u_f - u_n")
+    """One feedback-error-learning loop (Fig. 6.4, sf.fel_it2): u_c = u_f - u_n [V]; its
+    PD part, network output, learning rate and consequents are outputs too."""
+    gamma, nu, beta0, beta_max = LEARNING[loop]
+    h = sf.fel_it2(c, f"fel_{loop}", e, de, kp=GAINS[f"kp_{loop}"], kd=GAINS[f"kd_{loop}"],
+                   gamma=gamma, nu=nu, beta0=beta0, beta_max=beta_max, theta_max=THETA_MAX,
+                   **NETWORK)  # type: ignore[arg-type]
+    c.output(f"u_n_{loop}", h.u_n, unit="V")
+    c.output(f"u_f_{loop}", h.u_f, unit="V")
+    c.output(f"beta_{loop}_out", h.beta, unit="V/s")
+    c.output(f"consequents_{loop}", h.theta, unit="V")
+    for x, ant in zip(("e", "de"), h.inputs):
+        c.output(f"centres_{x}_{loop}", ant.centres)
+        c.output(f"spreads_{x}_{loop}", ant.sigma)
+    return h.u
 
 
 def controller() -> sf.Controller:
@@ -148,7 +117,7 @@ EXPERIMENT = Experiment(
               control=["pwm_p", "pwm_y"],
               # the PD part is the sliding variable (6.209: u_f = k_D S_p)
               surface="u_f_p", boundary=1.0,
-              # settling and recovery: |e| below 2 encoder counts (0.176 deg)
+              # settling and recovery: |e| below 1.5 encoder counts (BAND)
               events=EVENTS, band=BAND,
               labels={"theta": "pitch", "psi": "yaw", "pwm_p": "pitch", "pwm_y": "yaw"})],
 )

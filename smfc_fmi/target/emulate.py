@@ -71,10 +71,15 @@ def machine(image: bytes) -> tuple[Any, Any, Any]:
 
 class Profiler:
     """Instructions, cycles (:mod:`.cortex_m3`), taken branches and flash data reads of every
-    run between ``smfc_bench_begin`` and ``smfc_bench_end`` of an image, one entry per step."""
+    run between ``smfc_bench_begin`` and ``smfc_bench_end`` of an image, one entry per step.
+
+    The flash data reads need a memory-read hook, and unicorn (2.1.4) then mis-executes
+    some Thumb-2 IT blocks holding a literal load (``ite mi; ldrmi rX, [pc, #n]``: a later
+    instruction is skipped), so a run counting them may compute other values than the core:
+    its outputs are for costs only (``flash_reads=False``: block hook only, exact)."""
 
     def __init__(self, uc: Any, unicorn: Any, insns: dict[int, tuple[int, int, bool]],
-                 begin: int, end: int) -> None:
+                 begin: int, end: int, flash_reads: bool = True) -> None:
         self.instructions: list[int] = []
         self.cycles: list[int] = []
         self.taken_branches: list[int] = []
@@ -85,8 +90,9 @@ class Profiler:
         # may branch (else -1), flash data reads
         self._st: list[int] = [False, 0, 0, 0, -1, 0]
         uc.hook_add(unicorn.UC_HOOK_BLOCK, self._block)
-        uc.hook_add(unicorn.UC_HOOK_MEM_READ, self._flash_read, begin=arm.FLASH_ORIGIN,
-                    end=arm.FLASH_ORIGIN + arm.FLASH_SIZE - 1)
+        if flash_reads:
+            uc.hook_add(unicorn.UC_HOOK_MEM_READ, self._flash_read, begin=arm.FLASH_ORIGIN,
+                        end=arm.FLASH_ORIGIN + arm.FLASH_SIZE - 1)
 
     def _block_cost(self, addr: int, size: int) -> tuple[int, int, int, bool]:
         n = c = 0

@@ -36,7 +36,7 @@ class PilSession:
         self.uc.mem_map(IO_BASE, 0x1000)
         self.uc.mem_write(IO_BASE, struct.pack("<I", IO_MAGIC))
         self.profiler = Profiler(self.uc, unicorn, insns, syms["smfc_bench_begin"],
-                                 syms["smfc_bench_end"])
+                                 syms["smfc_bench_end"], flash_reads=False)  # exact execution
         self._wait = syms["smfc_pil_wait"]
         self._armed = True
         self.uc.hook_add(unicorn.UC_HOOK_CODE, self._at_wait, begin=self._wait, end=self._wait)
