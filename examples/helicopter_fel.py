@@ -3,28 +3,29 @@ the Quanser stand-in of plants.md section 13) under the interval type-2 feedback
 controller at T = 15 ms, from the book's test start (pitch 36.5 deg, yaw 40 deg) to 0 deg, with
 the load steps at 40 s and 80 s (Section 6.6.4, Figs. 6.7-6.10).
 
-Each loop (pitch, yaw) is Fig. 6.4: a PD part u_f = k_P e + k_D e' (6.6.1, e = x_d - x, e' the
-backward difference of the 12-bit encoder errors) in parallel with an IT2 zero-order TSK
-network u_n on (e, e') (6.203-6.204); the applied voltage is u_c = u_f - u_n and the PWM duty
-u_c / V_full (24 V at full duty). The network learns from the PD output as the feedback error
-(Theorem 6.7): the consequents by 6.218, theta_ij' = -zeta_ij / (zeta^T zeta) beta sgn(u_f),
-and the learning rate by 6.219, beta' = gamma |u_f| - gamma nu beta (forward Euler, clipped to
-the states' bounds: the projection that keeps them in the box of 6.207). As 6.218 makes
-u_n' = -beta sgn(u_f) whatever the firings, the network integrates the PD's sign at the rate
-beta until u_f is 0 near the encoder's resolution: it learns the trim voltages (gravity,
-m g l = 2.53 N m, and the cross-coupling) and the load steps, which the PD baseline
-(examples/helicopter_pd.py) leaves as offsets. The controller is model free: no feedforward.
+Each loop (pitch, yaw) is Fig. 6.4, declared by ``sf.fel_it2`` (smfc_fmi/describe/fel.py
+states every equation and its interpretations of the garbled print): a PD part
+u_f = k_P e + k_D e' (6.6.1, e = x_d - x, e' the backward difference of the 12-bit encoder
+errors) in parallel with an IT2 zero-order TSK network u_n on (e, e') (6.203-6.204); the
+applied voltage is u_c = u_f - u_n and the PWM duty u_c / V_full (24 V at full duty). The
+network learns from the PD output as the feedback error (Theorem 6.7): the mid centres and
+spreads of its IT2 Gaussians by 6.212-6.217, the consequents by 6.218,
+theta_ij' = -zeta_ij / (zeta^T zeta) beta sgn(u_f), and the learning rate by 6.219,
+beta' = gamma |u_f| - gamma nu beta (forward Euler, every step clipped to the box of 6.207).
+As 6.218 makes u_n' = -beta sgn(u_f) whatever the firings, the network integrates the PD's
+sign at the rate beta until u_f is 0 near the encoder's resolution: it learns the trim
+voltages (gravity, m g l = 2.53 N m, and the cross-coupling) and the load steps, which the PD
+baseline (examples/helicopter_pd.py) leaves as offsets. The controller is model free: no
+feedforward.
 
-Interpretations (the book gives no numbers for k_P, k_D, q, beta, gamma, nu or the MFs; chosen
-here, labelled): IT2 Gaussian terms with uncertain mean (grade exp(-(x - m)^2 / sigma^2), the
-"sigma2" scale of 6.203), three on e (N, Z, P) and two on e' (N, P): I x J = 3 x 2 rules per
-loop, q = 0.5 (BMM). The network sees e and e' clipped to the span of its terms (outermost
-centre + half-width), where some rule's upper firing is at least 1/2: 3 x 3 rules or
-unclipped inputs cost 23-36k cycles a step on the LPC1768 (the far-tail path), above the
-1.5 % of 15 ms this loop is held to; this network takes 17.5k (1.2 %). The centres and
-spreads stay where they are declared (the antecedent laws 6.212-6.217 need
-membership-function parameters as states). The PD gains are those of the baseline; the
-learning-rate law per loop is LEARNING (gamma, nu, beta(0), beta_max).
+Choices (the book gives no numbers for k_P, k_D, q, beta1, beta2, gamma, nu or the MFs):
+the PD gains of the baseline; NETWORK: I x J = 3 x 2 terms on (e, e') (N, Z, P and N, P),
+q = 0.5; LEARNING per loop (gamma, nu, beta(0), beta_max). The 3 x 2 network is what fits
+the 1.5 % of 15 ms this loop is held to on the LPC1768: with 3 x 3 terms and the antecedent
+laws the Q16.16 step takes about 22.9k cycles (1.53 %), with 3 x 2 about 18.3k (1.2 %).
+Known limit: with encoder noise the consequent law 6.218 drifts (one pitch consequent
+reaches -23.5 of its +-24 V bound in 36 s under one count of noise; the clip stops it there,
+the loop is unaffected); the book's laws have no dead zone or leakage on theta.
 
 Metrics (summary.json, per numeric under "sil"): final_abs_error_pitch/_yaw [rad], the
 settling time and, per load step, the recovery time and peak error of each angle (|e| below

@@ -110,7 +110,7 @@ class ExampleRun:
 
 @pytest.fixture(scope="session")
 def example_run(tmp_path_factory: pytest.TempPathFactory) -> ExampleRun:
-    """``smfc run`` on the README's example, once per test session: with pytest-xdist the
+    """``smfc run`` on the README's small example, once per test session: with pytest-xdist the
     workers share one run (the first one to get the lock runs it, the others read it)."""
     base = tmp_path_factory.getbasetemp()
     if os.environ.get("PYTEST_XDIST_WORKER"):

@@ -1,4 +1,4 @@
-"""The README's main job, `smfc run` on the pendulum example, against the book's Fig. 4.4-4.5.
+"""The README's small example, `smfc run` on the pendulum example, against the book's Fig. 4.4-4.5.
 
 One run of the CLI (the session fixture ``example_run`` of conftest.py) produces summary.json,
 CSVs, FMUs and plots; every test reads its numbers from there.

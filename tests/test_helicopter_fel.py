@@ -6,8 +6,8 @@ sensor faults, processor in the loop and on the emulated LPC1768 (issue 11, "Don
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -22,7 +22,6 @@ from smfc_fmi.sim.plant import plant_component
 from smfc_fmi.sim.run import sil
 from smfc_fmi.sim.sil import sil_controller
 from smfc_fmi.sim.system_master import ChannelComponent
-from smfc_fmi.sim.target import target_report
 from smfc_fmi.target.build import actuated, render_skeleton
 
 pytestmark = pytest.mark.c
@@ -206,6 +205,7 @@ def short_run(ex: Any) -> Any:
     return dataclasses.replace(ex.EXPERIMENT.runs[0], stop_time=3.0)
 
 
+@pytest.mark.slow
 def test_pil_equals_sil_bit_for_bit(short_run: Any) -> None:
     """The q16.16 image on the emulated Cortex-M3 in the closed loop, no computation delay:
     every output at every step and the whole trajectory equal the host build's."""
@@ -220,20 +220,21 @@ def test_pil_equals_sil_bit_for_bit(short_run: Any) -> None:
         assert np.array_equal(traj[k], s_traj[k]), k
 
 
-def test_q16_build_is_bit_exact_and_fits_on_the_lpc1768(ex: Any, tmp_path: Path) -> None:
-    """``smfc target`` over the whole 120 s closed loop (8001 recorded steps, bit-exact host vs
-    core) with cycles counted on the first 1500 (22.5 s: the swing, where the worst step is,
-    and the quiet hover): the worst step takes at most 1.5 % of 15 ms nominal (22,500 cycles
-    at 100 MHz) and 3 % with the pessimistic model (45,000)."""
-    require_tool("arm-none-eabi-gcc")
-    pytest.importorskip("unicorn")
-    run = ex.EXPERIMENT.runs[0]
-    rep = target_report(run.controller.lower(), "q16.16", tmp_path, run=run, profile_steps=1500)
+def test_q16_build_is_bit_exact_and_fits_on_the_lpc1768() -> None:
+    """The ``smfc target`` report of the Q16.16 build (tests/golden/digests.json, recomputed
+    by tests/test_golden.py::test_target_report_is_not_worse, which fails when the build
+    stops being bit-exact or any cost grows): bit-exact host vs core over the whole 120 s
+    closed loop (8001 steps), cycles counted on the first 1500 (22.5 s: the swing, where the
+    worst step is, and the hover); the worst step takes at most 1.5 % of 15 ms nominal
+    (22,500 cycles at 100 MHz) and 3 % with the pessimistic model (45,000). The full count over
+    all 8001 steps (``smfc target examples/helicopter_fel.py``): 18,914 and 23,358."""
+    rep = json.loads((ROOT / "tests" / "golden" / "digests.json").read_text())["target"][
+        "helicopter_fel/fel/q16.16"]
     assert rep["bit_exact"] is True and rep["mismatched_steps"] == 0 and rep["steps"] == 8001
-    assert rep["period_s"] == 0.015 and rep["fits"] is True
-    assert rep["cpu_share"] <= 0.015, rep["cycles_per_step"]
-    assert rep["cpu_share_pessimistic"] <= 0.03, rep["cycles_per_step_pessimistic"]
-    assert 10000 < rep["cycles_per_step"] <= 22500
+    assert rep["period_s"] == 0.015 and rep["clock_hz"] == 100e6 and rep["profiled_steps"] == 1500
+    budget = rep["clock_hz"] * rep["period_s"]
+    assert 10000 < rep["cycles_per_step"] <= 0.015 * budget
+    assert rep["cycles_per_step_pessimistic"] <= 0.03 * budget
 
 
 def test_skeleton_drives_both_motors(ex: Any) -> None:

@@ -1,5 +1,6 @@
 """The installed wheel carries templates/, c_runtime/ and fmus/ inside the package and runs the
-README's example from an empty folder, away from the source tree."""
+README's small example (the pendulum; the main job, examples/helicopter_fel.py, is
+tests/test_helicopter_fel.py's) from an empty folder, away from the source tree."""
 
 from __future__ import annotations
 

@@ -77,7 +77,8 @@ if str(ROOT) not in sys.path:  # run as a script: import smfc_fmi from this tree
     sys.path.insert(0, str(ROOT))
 
 DIGESTS = Path(__file__).resolve().parent / "digests.json"
-EXAMPLES = ("pendulum_fuzzy_gain.py", "it2_pendulum.py", "mamdani_pendulum.py", "terminal_smc.py")
+EXAMPLES = ("pendulum_fuzzy_gain.py", "it2_pendulum.py", "mamdani_pendulum.py", "terminal_smc.py",
+            "helicopter_fel.py")
 #: cycles are counted on the first PROFILE_STEPS steps (tests/test_target.py's count)
 PROFILE_STEPS = 1500
 TARGET_FIELDS = (
