@@ -78,7 +78,7 @@ if str(ROOT) not in sys.path:  # run as a script: import smfc_fmi from this tree
 
 DIGESTS = Path(__file__).resolve().parent / "digests.json"
 EXAMPLES = ("pendulum_fuzzy_gain.py", "it2_pendulum.py", "mamdani_pendulum.py", "terminal_smc.py",
-            "helicopter_fel.py")
+            "fel_it2.py", "helicopter_fel.py")
 #: cycles are counted on the first PROFILE_STEPS steps (tests/test_target.py's count)
 PROFILE_STEPS = 1500
 TARGET_FIELDS = (
