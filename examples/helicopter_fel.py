@@ -22,7 +22,7 @@ Choices (the book gives no numbers for k_P, k_D, q, beta1, beta2, gamma, nu or t
 the PD gains of the baseline; NETWORK: I x J = 3 x 2 terms on (e, e') (N, Z, P and N, P),
 q = 0.5; LEARNING per loop (gamma, nu, beta(0), beta_max). The 3 x 2 network is what fits
 the 1.5 % of 15 ms this loop is held to on the LPC1768: with 3 x 3 terms and the antecedent
-laws the Q16.16 step takes about 22.9k cycles (1.53 %), with 3 x 2 about 18.3k (1.2 %).
+laws the Q16.16 step takes about 22.7k cycles (1.51 %), with 3 x 2 about 18.7k (1.25 %).
 Known limit: with encoder noise the consequent law 6.218 drifts (one pitch consequent
 reaches -23.5 of its +-24 V bound in 36 s under one count of noise; the clip stops it there,
 the loop is unaffected); the book's laws have no dead zone or leakage on theta.

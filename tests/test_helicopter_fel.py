@@ -78,8 +78,8 @@ def test_both_angles_end_within_one_degree_after_the_load_steps(ex: Any, runs: d
 def test_fixed_and_float_agree(ex: Any, runs: dict, numeric: str, pwm_tol: float) -> None:
     """Per step, with the same measurements (the SIL lockstep), the duties of the float32
     and q16.16 builds are within ``pwm_tol`` of the float64 reference over all 8001 steps
-    (q16.16: 2e-4 of full duty = 4.8 mV of drive, measured 4.7e-5; float32: 2e-5, measured
-    4.8e-6) and no flag differs. As closed loops (which part at the first differing encoder
+    (q16.16: 2e-4 of full duty = 4.8 mV of drive, measured 5.9e-5; float32: 2e-5, measured
+    5.2e-6) and no flag differs. As closed loops (which part at the first differing encoder
     count) they learn the same trims, within 0.05 V (measured 0.002 V), and their figures of
     merit agree with float64's: IAE within 5 %, peak errors after the load steps within two
     counts, recovery times within 0.6 s (the 1.5-count band: one more two-count excursion of
@@ -227,7 +227,7 @@ def test_q16_build_is_bit_exact_and_fits_on_the_lpc1768() -> None:
     closed loop (8001 steps), cycles counted on the first 1500 (22.5 s: the swing, where the
     worst step is, and the hover); the worst step takes at most 1.5 % of 15 ms nominal
     (22,500 cycles at 100 MHz) and 3 % with the pessimistic model (45,000). The full count over
-    all 8001 steps (``smfc target examples/helicopter_fel.py``): 18,914 and 23,358."""
+    all 8001 steps (``smfc target examples/helicopter_fel.py``): 18,730 and 23,231."""
     rep = json.loads((ROOT / "tests" / "golden" / "digests.json").read_text())["target"][
         "helicopter_fel/fel/q16.16"]
     assert rep["bit_exact"] is True and rep["mismatched_steps"] == 0 and rep["steps"] == 8001
