@@ -691,6 +691,40 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("estimates_gamma", _c(lambda c, x: sf.parameter_estimates(c, ["a"], x, [x], [-1.0], [0.0],
                                                                    [(-1, 1)])),
          r"^parameter_estimates\[a\]\.gamma$"),
+        # describe/adaptive_fuzzy_smc.py
+        ("afs_firings", _c(lambda c, x: sf.fuzzy_estimate(c, "f", [x], x, 1.0, 0.0, (-1, 1))),
+         r"^fuzzy_estimate\[f\]\.firings$"),
+        ("afs_firings_pair", _c(lambda c, x: sf.fuzzy_estimate(
+            c, "f", (sf.vector([x]), sf.vector([x, x])), x, 1.0, 0.0, (-1, 1))),
+         r"^fuzzy_estimate\[f\]\.firings$"),
+        ("afs_gammas", _c(lambda c, x: sf.fuzzy_estimate(c, "f", sf.vector([x]), x, (1.0, 2.0),
+                                                          0.0, (-1, 1))),
+         r"^fuzzy_estimate\[f\]\.gamma$"),
+        ("afs_eps_needs_s", _c(lambda c, x: sf.fuzzy_estimate(c, "f", sf.vector([x]), x, 1.0,
+                                                               0.0, (-1, 1), eps=0.1)),
+         r"^fuzzy_estimate\[f\]\.s$"),
+        ("afs_g_bounds", _c(lambda c, x: sf.indirect_adaptive_fuzzy_smc(
+            c, x, x, sf.vector([x]), sf.vector([x]), gammas=(1.0, 1.0), f_initial=0.0,
+            f_bounds=(-1, 1), g_initial=0.0, g_bounds=(-1.0, 1.0), K=1.0)),
+         r"^indirect_adaptive_fuzzy_smc\.g_bounds$"),
+        ("afs_switching", _c(lambda c, x: sf.indirect_adaptive_fuzzy_smc(
+            c, x, x, sf.vector([x]), sf.vector([x]), gammas=(1.0, 1.0), f_initial=0.0,
+            f_bounds=(-1, 1), g_initial=1.0, g_bounds=(0.5, 2.0))),
+         r"^indirect_adaptive_fuzzy_smc\.switching$"),
+        ("afs_k1_floor", _c(lambda c, x: sf.fuzzy_switching_gains(c, x, 0.1, (1.0, 1.0),
+                                                                   ((0.5, 2.0), (0.0, 2.0)))),
+         r"^fuzzy_switching_gains\.bounds\[0\]$"),
+        ("afs_k2_floor", _c(lambda c, x: sf.fuzzy_switching_gains(c, x, 0.1, (1.0, 1.0),
+                                                                   ((0.0, 2.0), (-1.0, 2.0)))),
+         r"^fuzzy_switching_gains\.bounds\[1\]$"),
+        ("afs_direct_gammas", _c(lambda c, x: sf.direct_adaptive_fuzzy_smc(
+            c, x, x, sf.vector([x]), K1=1.0, K2=1.0, gammas=(1.0, 1.0, 1.0), theta1_initial=0.0,
+            theta1_bounds=(-1, 1), theta2_initial=-1.0, theta2_bounds=(-2, -0.5))),
+         r"^direct_adaptive_fuzzy_smc\.gammas$"),
+        ("afs_terminal_odd", _c(lambda c, x: sf.terminal_surface(x, x, 1.0, 2, 5, 1e-3)),
+         r"^terminal_surface\.q$"),
+        ("afs_terminal_ratio", _c(lambda c, x: sf.terminal_surface(x, x, 1.0, 7, 5, 1e-3)),
+         r"^terminal_surface\.q$"),
         # describe/fuzzy_blocks.py
         ("partition_labels", lambda: sf.describe.fuzzy_blocks.partition(["A"]), r"^partition\.labels$"),
         ("incremental_values", lambda: sf.describe.fuzzy_blocks.incremental_system(values=(1.0,)),
@@ -698,6 +732,16 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("boundary_layer_phi", _c(lambda c, x: sf.fuzzy_boundary_layer(
             c, x, x, x, s_scale=1.0, chatter_scale=1.0, rate=1.0, u_bounds=(-1.0, 1.0))),
          r"^fuzzy_boundary_layer\.phi$"),
+        # describe/automaton.py
+        ("automaton_gain", _c(lambda c, x: sf.automaton_smc(
+            c, "ua", x, x, gain=0.0, gain_min=0.0, s_bounds=(-1, 1), e_bounds=(-1, 1))),
+         r"^automaton_smc\.gain$"),
+        ("automaton_gain_min", _c(lambda c, x: sf.automaton_smc(
+            c, "ua", x, x, gain=1.0, gain_min=2.0, s_bounds=(-1, 1), e_bounds=(-1, 1))),
+         r"^automaton_smc\.gain_min$"),
+        ("automaton_direction", _c(lambda c, x: sf.automaton_smc(
+            c, "ua", x, x, gain=1.0, gain_min=0.5, direction=0.0, s_bounds=(-1, 1),
+            e_bounds=(-1, 1))), r"^automaton_smc\.direction$"),
         # describe/controller.py, lower.py
         ("name_reused", _c(lambda c, x: c.parameter("x", 1.0)), r"^parameter\.name$"),
         ("input_start", _c(lambda c, x: c.input("y", start=2.0, range=(0.0, 1.0))), r"^input\[y\]\.start$"),
