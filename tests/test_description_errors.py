@@ -793,6 +793,9 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("run_actuate", _replace_run(actuate={"u": "nope"}), r"\.actuate\[u\]$"),
         ("run_surface", _replace_run(surface="nope"), r"\.surface/control$"),
         ("run_track", lambda: dataclasses.replace(_run(), track={"theta": "nope"}), r"\.track\[theta\]$"),
+        ("run_events", _replace_run(events=(2.0, 1.0), band=0.1), r"\.events$"),
+        ("run_events_band", _replace_run(events=(1.0,)), r"\.band$"),
+        ("run_labels", _replace_run(labels={"nope": "x"}), r"\.labels\[nope\]$"),
         ("run_reference", lambda: dataclasses.replace(
             _run(), references={**_run().references, "theta_d": lambda t: math.nan}),
          r"\.references\[theta_d\]$"),
@@ -1039,6 +1042,7 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
          r"^source\.csv\[s\.csv\]\.columns$"),
         ("source_csv_value", _csv(tmp, "time,w\n0,x\n"), r"^source\.csv\[s\.csv\]\[w\]$"),
         ("fault_value", lambda: sf.Fault(1.0, math.inf), r"^fault\.value$"),
+        ("fault_duration", lambda: sf.Fault(1.0, duration=0.0), r"^fault\.duration$"),
         ("channel_add", lambda: sf.Channel(add=lambda t: math.nan), r"^channel\.add$"),
         ("channel_fault", lambda: sf.Channel(fault=1.0), r"^channel\.fault$"),
         ("system_port_syntax", _sys(conns=[("ptheta", "k.x")]), r"^system\[s\]\.connections$"),

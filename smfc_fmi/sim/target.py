@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from ..plan import Plan
-from ..target.build import build_target, check_numeric
+from ..target.build import actuated, build_target, check_numeric
 from ..target.cortex_m3 import MAX_SHARE
 from ..target.emulate import emulate
 from ..target.report import cost_report
@@ -31,21 +31,22 @@ def target_report(plan: Plan, numeric: str, out_dir: str | Path, run: Any = None
     and, when given, of ``period``; the report ``fits`` when the pessimistic worst step takes
     at most ``max_share`` of the sample time. ``progress(stage, fraction)`` reports the
     emulation runs ("bit-exactness", "profile"). ``full_scale``/``fault_action`` configure the
-    integration skeleton (:func:`smfc_fmi.target.build.render_skeleton`)."""
+    integration skeleton (:func:`smfc_fmi.target.build.render_skeleton`), whose PWM outputs
+    are the ones ``run`` actuates its plant with."""
     check_numeric(numeric)
     tb = build_target(plan, numeric, out_dir, mcu, cc, full_scale=full_scale,
-                      fault_action=fault_action)
+                      fault_action=fault_action, pwm=actuated(run))
     rec = record(plan, numeric, run, steps)
 
     def stage(name: str) -> Callable[[float], None] | None:
         return None if progress is None else (lambda frac: progress(name, frac))
 
-    em = emulate(tb, rec.inputs, profile=profile_steps is None,
-                 progress=stage("bit-exactness" if profile_steps is not None else "profile"))
-    if profile_steps is not None:
-        prof = emulate(tb, rec.inputs[:profile_steps], profile=True, progress=stage("profile"))
-        em.instructions, em.cycles, em.taken_branches, em.flash_reads = (
-            prof.instructions, prof.cycles, prof.taken_branches, prof.flash_reads)
+    # bit-exactness on a run without the profiler's memory hook (it can mis-execute: see
+    # smfc_fmi.target.emulate.Profiler); the costs from a second, profiled run
+    em = emulate(tb, rec.inputs, profile=False, progress=stage("bit-exactness"))
+    prof = emulate(tb, rec.inputs[:profile_steps], profile=True, progress=stage("profile"))
+    em.instructions, em.cycles, em.taken_branches, em.flash_reads = (
+        prof.instructions, prof.cycles, prof.taken_branches, prof.flash_reads)
     return cost_report(tb, em, rec.outputs, rec.flags, rec.source, mcu, period=period,
                        max_share=max_share)
 
