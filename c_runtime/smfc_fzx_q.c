@@ -48,24 +48,18 @@ void smfc_it2_mf_eval_q(const smfc_it2_mf_q *mf, smfc_q x, smfc_q *lo, smfc_q *h
     smfc_q l;
     smfc_q h;
     switch (mf->kind) {
-    case SMFC_MF_IT2_GMEAN: /* lower: the m2-Gaussian left of mid, the m1-Gaussian right */
-        l = smfc_gauss_q(x, x <= p[2] ? p[1] : p[0], p[3], mf->sh[0]);
-        h = x < p[0] ? smfc_gauss_q(x, p[0], p[3], mf->sh[0])
-                     : (x > p[1] ? smfc_gauss_q(x, p[1], p[3], mf->sh[0]) : SMFC_Q30_ONE);
-        break;
+    case SMFC_MF_IT2_GMEAN:
+        smfc_mf_it2_gmean_q(mf, x, lo, hi);
+        return;
     case SMFC_MF_IT2_GSIGMA:
-        l = smfc_gauss_q(x, p[0], p[1], mf->sh[0]);
-        h = smfc_gauss_q(x, p[0], p[2], mf->sh[1]);
-        break;
+        smfc_mf_it2_gsigma_q(mf, x, lo, hi);
+        return;
     case SMFC_MF_IT2_TWIDTH:
-        l = smfc_tri_q(x, p[0], p[1], mf->sh[0]);
-        h = smfc_tri_q(x, p[0], p[2], mf->sh[1]);
-        break;
+        smfc_mf_it2_twidth_q(mf, x, lo, hi);
+        return;
     case SMFC_MF_IT2_TCENTRE:
-        l = smfc_tri_q(x, x <= p[2] ? p[1] : p[0], p[3], mf->sh[0]);
-        h = x < p[0] ? smfc_tri_q(x, p[0], p[3], mf->sh[0])
-                     : (x > p[1] ? smfc_tri_q(x, p[1], p[3], mf->sh[0]) : SMFC_Q30_ONE);
-        break;
+        smfc_mf_it2_tcentre_q(mf, x, lo, hi);
+        return;
     case SMFC_MF_IT2_ELLIP: { /* r = |x - c| / d, both on the input's grid */
         const int64_t dd = (int64_t)x - (int64_t)p[0];
         const uint32_t ad = (uint32_t)(dd < 0 ? -dd : dd);
@@ -90,8 +84,7 @@ void smfc_it2_mf_eval_q(const smfc_it2_mf_q *mf, smfc_q x, smfc_q *lo, smfc_q *h
         h = l;
         break;
     }
-    *lo = l < h ? l : h;
-    *hi = h;
+    smfc_it2_set_q(l, h, lo, hi);
 }
 
 /* ---- IT2 firings with a shared exponent (far Gaussian tails) ----
@@ -254,6 +247,30 @@ static SMFC_COLD int far_firings(const smfc_it2_system_q *fs, const smfc_q *x, c
     return scale != 0xFFFFFFFFu;
 }
 
+/* the far-tail firings when the largest upper firing top is below 1/2 (every rule in some
+ * tail: recomputed with a shared exponent, above), then the type reduction; the no_fire
+ * values when the system is not valid (too many inputs) */
+SMFC_BODY unsigned it2_finish(const smfc_it2_system_q *fs, const unsigned short *order,
+                              const smfc_q *x, int valid, uint32_t top, const smfc_it2_work_q *w,
+                              smfc_q *y, smfc_q *y_l, smfc_q *y_r)
+{
+    const int any = !valid ? 0 : (top >= 0x20000000u ? 1 : far_firings(fs, x, w));
+    if (any && (order != NULL ? smfc_tr_reduce_ordered_q(fs->reducer, fs->c_lo, fs->c_hi,
+                                                         w->f_lo, w->f_hi, fs->n_rules, order,
+                                                         fs->q, fs->no_fire, fs->no_fire,
+                                                         w->work, y_l, y_r)
+                              : smfc_tr_reduce_q(fs->reducer, fs->c_lo, fs->c_hi, w->f_lo,
+                                                 w->f_hi, fs->n_rules, fs->q, fs->no_fire,
+                                                 fs->no_fire, w->work, y_l, y_r)) == SMFC_TR_OK) {
+        *y = (smfc_q)smfc_round_shr_q((int64_t)*y_l + *y_r, 1u);
+        return 0u;
+    }
+    *y_l = fs->no_fire;
+    *y_r = fs->no_fire;
+    *y = fs->no_fire;
+    return SMFC_FLAG_NO_FIRE;
+}
+
 /* smfc_it2_eval_q and smfc_it2o_eval_q (order NULL: the reducer sorts) */
 SMFC_BODY unsigned it2_eval(const smfc_it2_system_q *fs, const unsigned short *order,
                             const smfc_q *x, const smfc_it2_work_q *w, smfc_q *y,
@@ -263,7 +280,6 @@ SMFC_BODY unsigned it2_eval(const smfc_it2_system_q *fs, const unsigned short *o
     unsigned j;
     unsigned r;
     unsigned n = 0u;
-    int any = 0;
     uint32_t top = 0u; /* the largest upper firing */
 
     if (fs->n_inputs <= SMFC_MAX_INPUTS) {
@@ -298,11 +314,11 @@ SMFC_BODY unsigned it2_eval(const smfc_it2_system_q *fs, const unsigned short *o
                             fh = gh;
                             first = 0;
                         } else if (use_min) {
-                            fl = gl < fl ? gl : fl;
-                            fh = gh < fh ? gh : fh;
+                            fl = (uint32_t)smfc_fire_min_q((smfc_q)fl, (smfc_q)gl);
+                            fh = (uint32_t)smfc_fire_min_q((smfc_q)fh, (smfc_q)gh);
                         } else {
-                            fl = (uint32_t)(((uint64_t)fl * gl + 0x20000000u) >> 30u);
-                            fh = (uint32_t)(((uint64_t)fh * gh + 0x20000000u) >> 30u);
+                            fl = (uint32_t)smfc_fire_prod_q((smfc_q)fl, (smfc_q)gl);
+                            fh = (uint32_t)smfc_fire_prod_q((smfc_q)fh, (smfc_q)gh);
                         }
                     }
                 }
@@ -311,23 +327,8 @@ SMFC_BODY unsigned it2_eval(const smfc_it2_system_q *fs, const unsigned short *o
                 top = fh > top ? fh : top;
             }
         }
-        /* every rule in some tail: recompute with a shared exponent (smfc_fzx_q.c above) */
-        any = top >= 0x20000000u ? 1 : far_firings(fs, x, w);
     }
-    if (any && (order != NULL ? smfc_tr_reduce_ordered_q(fs->reducer, fs->c_lo, fs->c_hi,
-                                                         w->f_lo, w->f_hi, fs->n_rules, order,
-                                                         fs->q, fs->no_fire, fs->no_fire,
-                                                         w->work, y_l, y_r)
-                              : smfc_tr_reduce_q(fs->reducer, fs->c_lo, fs->c_hi, w->f_lo,
-                                                 w->f_hi, fs->n_rules, fs->q, fs->no_fire,
-                                                 fs->no_fire, w->work, y_l, y_r)) == SMFC_TR_OK) {
-        *y = (smfc_q)smfc_round_shr_q((int64_t)*y_l + *y_r, 1u);
-        return 0u;
-    }
-    *y_l = fs->no_fire;
-    *y_r = fs->no_fire;
-    *y = fs->no_fire;
-    return SMFC_FLAG_NO_FIRE;
+    return it2_finish(fs, order, x, fs->n_inputs <= SMFC_MAX_INPUTS, top, w, y, y_l, y_r);
 }
 
 unsigned smfc_it2_eval_q(const smfc_it2_system_q *fs, const smfc_q *x,
@@ -341,4 +342,12 @@ unsigned smfc_it2o_eval_q(const smfc_it2_system_q *fs, const unsigned short *ord
                           smfc_q *y_r)
 {
     return it2_eval(fs, order, x, w, y, y_l, y_r);
+}
+
+unsigned smfc_it2_reduce_q(const smfc_it2_system_q *fs, const unsigned short *order,
+                           const smfc_q *x, smfc_q top, const smfc_it2_work_q *w, smfc_q *y,
+                           smfc_q *y_l, smfc_q *y_r)
+{
+    return it2_finish(fs, order, x, fs->n_inputs <= SMFC_MAX_INPUTS, top > 0 ? (uint32_t)top : 0u,
+                      w, y, y_l, y_r);
 }

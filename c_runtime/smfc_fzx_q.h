@@ -84,6 +84,65 @@ typedef struct {
 /* [lower, upper] grade (Q2.30) of x (the input's format), lower <= upper */
 void smfc_it2_mf_eval_q(const smfc_it2_mf_q *mf, smfc_q x, smfc_q *lo, smfc_q *hi);
 
+/* ---- the t-norms of two Q2.30 firings and each IT2 kind on its own (what the engine and
+ * smfc_it2_mf_eval_q use; a step specialised at generation calls them directly) ---- */
+
+/* a g rounded to nearest (a, g in [0, 1] Q2.30) */
+SMFC_INLINE smfc_q smfc_fire_prod_q(smfc_q a, smfc_q g)
+{
+    return (smfc_q)(uint32_t)(((uint64_t)(uint32_t)a * (uint32_t)g + 0x20000000u) >> 30u);
+}
+
+SMFC_INLINE smfc_q smfc_fire_min_q(smfc_q a, smfc_q g) { return g < a ? g : a; }
+
+/* [l, h] with lower <= upper enforced (the two roundings of two Gaussians cannot cross) */
+SMFC_INLINE void smfc_it2_set_q(smfc_q l, smfc_q h, smfc_q *lo, smfc_q *hi)
+{
+    *lo = l < h ? l : h;
+    *hi = h;
+}
+
+/* (3.15-3.16) lower: the m2-Gaussian left of mid, the m1-Gaussian right; upper: 1 on [m1, m2] */
+SMFC_INLINE void smfc_mf_it2_gmean_q(const smfc_it2_mf_q *mf, smfc_q x, smfc_q *lo, smfc_q *hi)
+{
+    const smfc_q *p = mf->p;
+    const smfc_q l = smfc_gauss_q(x, x <= p[2] ? p[1] : p[0], p[3], mf->sh[0]);
+    const smfc_q h = x < p[0] ? smfc_gauss_q(x, p[0], p[3], mf->sh[0])
+                              : (x > p[1] ? smfc_gauss_q(x, p[1], p[3], mf->sh[0]) : SMFC_Q30_ONE);
+    smfc_it2_set_q(l, h, lo, hi);
+}
+
+SMFC_INLINE void smfc_mf_it2_gsigma_q(const smfc_it2_mf_q *mf, smfc_q x, smfc_q *lo, smfc_q *hi)
+{
+    smfc_it2_set_q(smfc_gauss_q(x, mf->p[0], mf->p[1], mf->sh[0]),
+                   smfc_gauss_q(x, mf->p[0], mf->p[2], mf->sh[1]), lo, hi);
+}
+
+/* (3.17) 1 - |x - c| / d, d uncertain */
+SMFC_INLINE void smfc_mf_it2_twidth_q(const smfc_it2_mf_q *mf, smfc_q x, smfc_q *lo, smfc_q *hi)
+{
+    smfc_it2_set_q(smfc_tri_q(x, mf->p[0], mf->p[1], mf->sh[0]),
+                   smfc_tri_q(x, mf->p[0], mf->p[2], mf->sh[1]), lo, hi);
+}
+
+/* (3.17) 1 - |x - c| / d, c uncertain */
+SMFC_INLINE void smfc_mf_it2_tcentre_q(const smfc_it2_mf_q *mf, smfc_q x, smfc_q *lo, smfc_q *hi)
+{
+    const smfc_q *p = mf->p;
+    const smfc_q l = smfc_tri_q(x, x <= p[2] ? p[1] : p[0], p[3], mf->sh[0]);
+    const smfc_q h = x < p[0] ? smfc_tri_q(x, p[0], p[3], mf->sh[0])
+                              : (x > p[1] ? smfc_tri_q(x, p[1], p[3], mf->sh[0]) : SMFC_Q30_ONE);
+    smfc_it2_set_q(l, h, lo, hi);
+}
+
+/* the end of an IT2 evaluation whose firings f_lo, f_hi (w) a specialised step computed as the
+ * engine does, top the largest upper firing: the far-tail firings when top < 1/2 (they
+ * overwrite w's grades and firings), then the type reduction as smfc_it2o_eval_q (order NULL:
+ * the reducer sorts) */
+unsigned smfc_it2_reduce_q(const smfc_it2_system_q *fs, const unsigned short *order,
+                           const smfc_q *x, smfc_q top, const smfc_it2_work_q *w, smfc_q *y,
+                           smfc_q *y_l, smfc_q *y_r);
+
 /* firing intervals, type reduction, y = (y_l + y_r) / 2; 0 or SMFC_FLAG_NO_FIRE */
 unsigned smfc_it2_eval_q(const smfc_it2_system_q *fs, const smfc_q *x,
                          const smfc_it2_work_q *w, smfc_q *y, smfc_q *y_l, smfc_q *y_r);

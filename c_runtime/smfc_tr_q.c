@@ -402,9 +402,10 @@ static void wm_left(const smfc_q *c, int neg, const smfc_q *f_lo, const smfc_q *
 
 /* OK, NO_FIRE or INVALID for the inputs (see the header); cons 0: the firings' part alone
  * (c_lo, c_hi unread), for the ordered path, whose constant consequents the generator
- * validated (smfc_fmi/backends/base.py consequent_order); one copy for both (flash) */
-static int check_inputs(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
-                        const smfc_q *f_hi, size_t n, int cons)
+ * validated (smfc_fmi/backends/base.py consequent_order); inlined into both, so that the
+ * firings' check carries no consequent work (about 20 cycles a rule less on the Cortex-M3) */
+SMFC_BODY int check_inputs(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
+                           const smfc_q *f_hi, size_t n, int cons)
 {
     size_t i;
     int ok = 1, fired = 0;
