@@ -63,6 +63,14 @@ static inline int64_t smfc_nearest_f32(float x)
     return x >= 0.0f ? (int64_t)(x + 0.5f) : -(int64_t)(0.5f - x);
 }
 
+/* smfc_nearest_f32 for |x| < 2^31 in int32 arithmetic (the same value; on a target without an
+ * FPU, float <-> int64 conversions go through double helpers); the sign read from the bits
+ * (x = -0.0 takes the second branch, which gives the same 0) */
+static inline int32_t smfc_nearest32_f32(float x)
+{
+    return (smfc_bits_f32(x) & 0x80000000u) == 0u ? (int32_t)(x + 0.5f) : -(int32_t)(0.5f - x);
+}
+
 /* 2^k as a float for -126 <= k <= 127 */
 static inline float smfc_pow2_f32(int32_t k)
 {
@@ -94,25 +102,35 @@ static inline float smfc_exp_poly_f32(float r)
     return 1.0f + r * p;
 }
 
+/* The range tests compare bits (integer compares: the same outcome as the float compares for
+ * every non-NaN x, the bits of a negative float growing with its magnitude); 2^k is added to
+ * the exponent field when the result is normal (-125 <= k <= 127 with p in [0.70, 1.42]: the
+ * product p 2^k is exact then, so the bits are the multiplication's). */
 static inline float smfc_exp_f32(float x)
 {
-    int64_t k;
+    const uint32_t u = smfc_bits_f32(x);
+    int32_t k;
     float kf;
     float r;
-    if (x != x) {
+    float p;
+    if ((u & 0x7FFFFFFFu) > 0x7F800000u) { /* NaN */
         return x;
     }
-    if (x > 88.7228393f) {
+    if ((int32_t)u > (int32_t)0x42B17218) { /* x > 88.7228393f */
         return smfc_from_bits_f32(0x7F800000u); /* +inf */
     }
-    if (x < -103.972084f) {
+    if (u > 0xC2CFF1B5u) { /* x < -103.972084f */
         return 0.0f;
     }
-    k = smfc_nearest_f32(x * 1.44269504f);
+    k = smfc_nearest32_f32(x * 1.44269504f);
     kf = (float)k;
     /* ln 2 = 0.693145751953125 (16 bits, k * hi exact) + 1.42860677e-6 */
     r = (x - kf * 0.693145751953125f) - kf * 1.42860677e-6f;
-    return smfc_ldexp_f32(smfc_exp_poly_f32(r), (int32_t)k);
+    p = smfc_exp_poly_f32(r);
+    if (k >= -125 && k <= 127) {
+        return smfc_from_bits_f32(smfc_bits_f32(p) + ((uint32_t)k << 23));
+    }
+    return smfc_ldexp_f32(p, k);
 }
 
 /* sin r and cos r for |r| <= pi/4 (Taylor, truncation < 3e-9 / 1.1e-10) */

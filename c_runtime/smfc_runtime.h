@@ -64,6 +64,7 @@
 #error "SMFC_NUMERIC_FLOAT64 must be defined as 1"
 #endif
 #include <math.h>
+#include <stdint.h>
 #elif defined(SMFC_NUMERIC_FLOAT32)
 #if SMFC_NUMERIC_FLOAT32 != 1
 #error "SMFC_NUMERIC_FLOAT32 must be defined as 1"
@@ -164,6 +165,38 @@ static inline smfc_real smfc_log_f(smfc_real x) { return SMFC_MATH_FN(log)(x); }
 static inline smfc_real smfc_atan2_f(smfc_real y, smfc_real x) { return SMFC_MATH_FN(atan2)(y, x); }
 static inline smfc_real smfc_floor_f(smfc_real x) { return SMFC_MATH_FN(floor)(x); }
 #undef SMFC_MATH_FN
+
+/* The bits of smfc_real as an unsigned integer key that orders as the values do: key(a) <
+ * key(b) exactly when a < b for non-NaN a, b, key(-0.0) = key(0.0) = SMFC_KEY_ZERO; *nonfinite
+ * |= 1 when x is NaN or infinite. Integer compares: on a target without an FPU a float compare
+ * is a library call (the type reducers' input checks, c_runtime/smfc_tr.c). */
+#if defined(SMFC_NUMERIC_FLOAT64)
+typedef uint64_t smfc_key_f;
+#define SMFC_KEY_ZERO ((smfc_key_f)1 << 63)
+#define SMFC_KEY_EXP ((smfc_key_f)0x7FF << 52)
+typedef union {
+    double f;
+    uint64_t u;
+} smfc_pun_f64;
+static inline smfc_key_f smfc_real_bits_f(smfc_real x)
+{
+    smfc_pun_f64 b;
+    b.f = x;
+    return b.u;
+}
+#else
+typedef uint32_t smfc_key_f;
+#define SMFC_KEY_ZERO ((smfc_key_f)0x80000000u)
+#define SMFC_KEY_EXP ((smfc_key_f)0x7F800000u)
+static inline smfc_key_f smfc_real_bits_f(smfc_real x) { return smfc_bits_f32(x); }
+#endif
+SMFC_BODY smfc_key_f smfc_order_key_f(smfc_real x, int *nonfinite)
+{
+    const smfc_key_f u = smfc_real_bits_f(x);
+    const smfc_key_f m = u & ~SMFC_KEY_ZERO;
+    *nonfinite |= (m & SMFC_KEY_EXP) == SMFC_KEY_EXP;
+    return (u & SMFC_KEY_ZERO) != 0u ? SMFC_KEY_ZERO - m : SMFC_KEY_ZERO + m;
+}
 
 /* a quiet NaN of smfc_real */
 #if defined(SMFC_NUMERIC_FLOAT64)

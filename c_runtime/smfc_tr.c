@@ -692,23 +692,21 @@ SMFC_BODY int check_inputs(const smfc_real *c_lo, const smfc_real *c_hi, const s
                            const smfc_real *f_hi, size_t n, int cons)
 {
     size_t i;
-    smfc_real nf = SMFC_R(0.0), top = SMFC_R(0.0);
-    int bad = 0;
+    int bad = 0, fired = 0;
     if (n == 0 || (cons && (c_lo == NULL || c_hi == NULL)) || f_lo == NULL || f_hi == NULL) {
         return SMFC_TR_INVALID;
     }
-    for (i = 0; i < n; i++) { /* no early exit, no branches */
-        const smfc_real fl = f_lo[i], fh = f_hi[i];
-        const smfc_real cl = cons ? c_lo[i] : SMFC_R(0.0), ch = cons ? c_hi[i] : SMFC_R(0.0);
-        nf += cons ? ((cl - cl) + (ch - ch)) + ((fl - fl) + (fh - fh)) /* 0, or NaN if one */
-                   : (fl - fl) + (fh - fh);                              /* is not finite */
-        bad |= (cl > ch) | (fl < SMFC_R(0.0)) | (fl > fh);
-        top = fh > top ? fh : top;
+    for (i = 0; i < n; i++) { /* no early exit; integer compares of the order keys */
+        const smfc_key_f fl = smfc_order_key_f(f_lo[i], &bad), fh = smfc_order_key_f(f_hi[i], &bad);
+        const smfc_key_f cl = cons ? smfc_order_key_f(c_lo[i], &bad) : SMFC_KEY_ZERO;
+        const smfc_key_f ch = cons ? smfc_order_key_f(c_hi[i], &bad) : SMFC_KEY_ZERO;
+        bad |= (cl > ch) | (fl < SMFC_KEY_ZERO) | (fl > fh); /* c_lo > c_hi, f_lo < 0, f_lo > f_hi */
+        fired |= fh > SMFC_KEY_ZERO;                          /* f_hi > 0 */
     }
-    if (bad || !(nf == SMFC_R(0.0))) {
+    if (bad) {
         return SMFC_TR_INVALID;
     }
-    return top > SMFC_R(0.0) ? SMFC_TR_OK : SMFC_TR_NO_FIRE;
+    return fired ? SMFC_TR_OK : SMFC_TR_NO_FIRE;
 }
 
 int smfc_tr_check_f(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
@@ -890,10 +888,10 @@ int smfc_tr_reduce_ordered_f(smfc_tr_method m, const smfc_real *c_lo, const smfc
                              smfc_real no_fire_r, smfc_tr_slot_f *work, smfc_real *y_l,
                              smfc_real *y_r)
 {
-    if (order == NULL || (unsigned)m > (unsigned)SMFC_TR_EIASC) {
+    if (order == NULL || (unsigned)m > (unsigned)SMFC_TR_SORTFREE) {
         return smfc_tr_reduce_f(m, c_lo, c_hi, f_lo, f_hi, n, q, no_fire_l, no_fire_r, work, y_l,
                                 y_r);
     }
-    return reduce_given(m, c_lo, c_hi, f_lo, f_hi, n, order, no_fire_l, no_fire_r, work, y_l,
+    return reduce_given(m == SMFC_TR_SORTFREE ? SMFC_TR_EIASC : m, c_lo, c_hi, f_lo, f_hi, n, order, no_fire_l, no_fire_r, work, y_l,
                         y_r);
 }

@@ -69,8 +69,9 @@ int smfc_tr_reduce_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c
 /* smfc_tr_reduce_f with the orders of the two ends decided at generation (constant
  * consequents): order[0..n) lists the rules by ascending c_lo, order[n..2n) by ascending -c_hi,
  * ties in rule order each (the order the sorts give). km, ekm, iasc and eiasc then load the
- * ends in that order instead of sorting them (same slots, same result bit for bit); order NULL
- * or another method: smfc_tr_reduce_f. With the orders, only the firings are checked (as
+ * ends in that order instead of sorting them (same slots, same result bit for bit); sortfree
+ * runs the ordered EIASC (the same end points to rounding; float32 steps, smfc_fmi/catalog.py
+ * FLOAT32_ORDERED_REDUCERS); order NULL or another method: smfc_tr_reduce_f. With the orders, only the firings are checked (as
  * smfc_tr_check_f checks them): the caller guarantees the consequents finite with
  * c_lo <= c_hi, as the generator validates its constants (smfc_fmi/backends/base.py). */
 int smfc_tr_reduce_ordered_f(smfc_tr_method m, const smfc_real *c_lo, const smfc_real *c_hi,

@@ -703,6 +703,11 @@ SORTING_REDUCERS = frozenset({"km", "ekm", "iasc", "eiasc"})
 #: the reducers that are exact in fixed point: all give the same raw value there (smfc_tr_q.h), so
 #: with constant consequents a fixed-point sortfree runs the ordered EIASC (smfc_tr_reduce_ordered_q)
 FIXED_EXACT_REDUCERS = SORTING_REDUCERS | {"sortfree"}
+#: the reducers a float32 step runs on the consequent orders (sortfree as the ordered EIASC,
+#: smfc_tr_reduce_ordered_f): float32 is not the reference bit for bit (float64 is), both give
+#: the exact KM end points to float32 rounding, and without an FPU the ordered EIASC costs a
+#: fraction of the sortfree sweeps (issue 12)
+FLOAT32_ORDERED_REDUCERS = SORTING_REDUCERS | {"sortfree"}
 
 
 #: return codes of the type reducers (c_runtime/smfc_tr.h, smfc_tr_q.h)

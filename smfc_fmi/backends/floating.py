@@ -117,7 +117,8 @@ class FloatPrinter(Printer):
             ctx.update(c_lo=[lit(c) for c in fs.c_lo], c_hi=[lit(c) for c in fs.c_hi],
                        q=f"{lit(fs.q)} /* q */", cons_type="smfc_real",
                        cons_order=consequent_order(fs, [stored(c) for c in fs.c_lo],
-                                                   [stored(c) for c in fs.c_hi]))
+                                                   [stored(c) for c in fs.c_hi],
+                                                   reducers=self.backend.ordered_reducers))
         elif fs.order:
             ctx.update(cons_type="smfc_real",
                        tsk={"rows": [", ".join(lit(v) for v in r) for r in fs.consequents],
@@ -139,6 +140,10 @@ class FloatBackend(Backend):
         self.config_macro = f"SMFC_NUMERIC_{name.upper()}"
         self.value_note = f"smfc_real = {ctype}"
         self.host_note = f"Converts with C casts (double <-> {ctype})."
+        #: the IT2 reducers run on the consequent orders decided at generation (float64: the
+        #: sorting ones, bit for bit the reference's; float32: sortfree too)
+        self.ordered_reducers = (catalog.FLOAT32_ORDERED_REDUCERS if name == "float32"
+                                 else catalog.SORTING_REDUCERS)
 
     def printer(self, ir: StepIR) -> FloatPrinter:
         return FloatPrinter(self, ir)
