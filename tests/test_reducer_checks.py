@@ -84,6 +84,23 @@ def test_float_reducer_rejects_each_broken_rule(ftr, m: str) -> None:
     assert (rc, out[0]) == (INVALID, -99.0)  # nothing written when an output is missing
 
 
+def test_float_check_signed_zeros_and_subnormals(ftr) -> None:
+    """The check compares integer order keys of the bits (smfc_order_key_f): -0.0 equals 0.0,
+    a subnormal is a value like any other, in float64 and float32."""
+    tiny = 2.0**-140  # subnormal in float32, normal in float64
+    for arrays, rc in (
+            (([-0.0, 0.25, 1.0], [0.0, 0.25, 1.5], [-0.0, 0.5, 0.25], [0.0, 0.5, 1.0]), OK),
+            (([0.0, 0.25, 1.0], [-0.0, 0.25, 1.5], [0.0, 0.5, 0.25], [-0.0, 0.5, 1.0]), OK),
+            ((BASE[0], BASE[1], [0.0] * 3, [-0.0, 0.0, -0.0]), NO_FIRE),
+            ((BASE[0], BASE[1], [0.0] * 3, [0.0, tiny, 0.0]), OK),
+            ((BASE[0], BASE[1], [-tiny, 0.5, 0.25], BASE[3]), INVALID),
+            ((BASE[0], BASE[1], [0.0, 0.5, 0.25], [-tiny, 0.5, 1.0]), INVALID),
+            (([tiny, 0.25, 1.0], [0.0, 0.25, 1.5], BASE[2], BASE[3]), INVALID),
+            (([-1.0, 0.25, 1.0], [-tiny, 0.25, 1.5], BASE[2], BASE[3]), OK),
+            (([-tiny, 0.25, 1.0], [-1.0, 0.25, 1.5], BASE[2], BASE[3]), INVALID)):
+        assert _call_f(ftr, "km", arrays)[2] == rc, arrays
+
+
 @pytest.mark.parametrize("m", METHODS)
 def test_float_reducer_no_fire(ftr, m: str) -> None:
     zero = ([0.0, 0.25, 1.0], [0.5, 0.25, 1.5], [0.0] * 3, [0.0] * 3)

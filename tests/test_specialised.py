@@ -15,6 +15,7 @@ import smfc_fmi as sf
 from smfc_fmi import catalog
 from smfc_fmi.backends import base, fixed, floating
 from smfc_fmi.build.cffi_build import build_controller
+from smfc_fmi.codegen import render
 from smfc_fmi.codegen.render import render_controller
 
 EX = load_example(ROOT / "examples" / "it2_pendulum.py")
@@ -46,7 +47,7 @@ def pair(tmp_path_factory):
         given = build_controller(_plan("spec_given"), numeric, build_root=root)
         with pytest.MonkeyPatch.context() as mp:
             for mod in (floating, fixed):
-                mp.setattr(mod, "consequent_order", lambda *a: None)
+                mp.setattr(mod, "consequent_order", lambda *a, **k: None)
             sorting = build_controller(_plan("spec_sorting"), numeric, build_root=root)
         out[numeric] = (given, sorting)
     return out
@@ -57,7 +58,7 @@ def test_the_order_is_generated_only_for_sorting_reducers():
     text = render_controller(plan, "float64")["spec_text.c"]
     for m in SORTING:  # the float step computes the firings itself, then reduces in the order
         assert f"smfc_it2_reduce_f(&spec_text_fz_{m}_sys, spec_text_fz_{m}_order, f_lo" in text
-    assert "smfc_it2o_eval_q(&spec_text_fz_km_sys, spec_text_fz_km_order, fz_in" in \
+    assert "smfc_it2_reduce_q(&spec_text_fz_km_sys, spec_text_fz_km_order, fz_in, top, &w" in \
         render_controller(plan, "q16.16")["spec_text.c"]
     for fs in plan.fuzzy_systems:
         order = base.consequent_order(fs, fs.c_lo, fs.c_hi)
@@ -90,7 +91,7 @@ def test_generated_order_equals_the_sort_bit_for_bit(pair, numeric):
     assert np.ptp(y1, axis=0).min() > 0.5  # the outputs move over the grid
 
 
-def _straight_plan() -> sf.plan.Plan:
+def _straight_plan(name: str = "spec_ref") -> sf.plan.Plan:
     """Type-1 and IT2 systems on the straight-line float path: min and prod t-norms, a rule
     with an "any" term, every type-1 kind, a type-1 MF inside an IT2 system, firings asked."""
     mfs = {"L": sf.LeftShoulder(-1.0, 0.0), "T": sf.Triangle(-0.5, 0.0, 0.5),
@@ -100,7 +101,7 @@ def _straight_plan() -> sf.plan.Plan:
     labels = list(mfs)
     rules = [sf.Rule((p, q), 0.1 * i - 0.3) for i, (p, q) in
              enumerate(zip(labels, labels[2:] + labels[:2]))] + [sf.Rule(("G", None), 0.9)]
-    c = sf.Controller("spec_ref", 0.01)
+    c = sf.Controller(name, 0.01)
     a, b = c.input("a", range=(-1.0, 1.0)), c.input("b", range=(-1.0, 1.0))
     for tn in ("prod", "min"):
         fs = sf.FuzzySystem(f"t1_{tn}", [x, y], rules, tnorm=tn)
@@ -150,5 +151,54 @@ def test_consequent_order_only_for_consequents_the_step_need_not_check() -> None
     assert base.consequent_order(sfree, sfree.c_lo, sfree.c_hi) is None
     assert base.consequent_order(sfree, sfree.c_lo, sfree.c_hi,
                                  reducers=catalog.FIXED_EXACT_REDUCERS) is not None
-    assert "smfc_it2o_eval_q(&spec_sfq_fz_sys, spec_sfq_fz_order, fz_in" in \
+    assert "smfc_it2_reduce_q(&spec_sfq_fz_sys, spec_sfq_fz_order, fz_in, top, &w" in \
         render_controller(c.lower(), "q16.16")["spec_sfq.c"]
+    # float32 runs sortfree on the orders too (the ordered EIASC), float64 does not
+    assert "smfc_it2_reduce_f(&spec_sfq_fz_sys, spec_sfq_fz_order, f_lo" in \
+        render_controller(c.lower(), "float32")["spec_sfq.c"]
+    assert "smfc_it2_reduce_f(&spec_sfq_fz_sys, NULL, f_lo" in \
+        render_controller(c.lower(), "float64")["spec_sfq.c"]
+
+
+def test_fixed_straight_line_equals_the_engine_bit_for_bit(tmp_path):
+    """Q16.16 IT2 grades and firings generated straight-line (smfc_fire_prod_q / _min_q, the
+    per-kind fixed MFs, a type-1 MF in an IT2 system, an "any" term), then smfc_it2_reduce_q:
+    the raw outputs and flags of the engine smfc_it2(o)_eval_q, far tails included (inputs
+    far outside the universe take the shared-exponent firings)."""
+    given = build_controller(_straight_plan("spec_fx"), "q16.16", build_root=tmp_path)
+    text = render_controller(_straight_plan("spec_fx"), "q16.16")["spec_fx.c"]
+    assert "smfc_it2_eval_q" not in text and "smfc_it2o_eval_q" not in text
+    assert "smfc_fire_min_q(g0_" in text and "smfc_fire_prod_q(g0_" in text
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(render, "straight", lambda *a: None)
+        engine = build_controller(_straight_plan("spec_fx_engine"), "q16.16", build_root=tmp_path)
+    grid = np.concatenate([np.linspace(-1.3, 1.3, 27), [-6.0, -3.5, 2.7, 5.0]])
+    rows = np.array(list(itertools.product(grid, grid)))
+    y1, f1 = given.step_batch(rows)
+    y2, f2 = engine.step_batch(rows)
+    assert np.array_equal(f1, f2)
+    assert np.array_equal(y1, y2)
+    assert np.ptp(y1, axis=0).min() > 0.05
+
+
+def test_float32_sortfree_is_the_ordered_eiasc(tmp_path):
+    """float32 sortfree with constant consequents runs the ordered EIASC: bit for bit the
+    float32 EIASC step, and within float32 rounding of the float64 (reference) sortfree."""
+    def plan(reducer: str, name: str) -> sf.plan.Plan:
+        c = sf.Controller(name, 0.01)
+        fs = EX.switching_system(reducer)
+        c.output("y", c.signal("y", fs(c.input("a", range=(-1.0, 1.0)),
+                                       c.input("b", range=(-1.0, 1.0)))))
+        return c.lower()
+
+    sfree = build_controller(plan("sortfree", "spec_sf32"), "float32", build_root=tmp_path)
+    eiasc = build_controller(plan("eiasc", "spec_ei32"), "float32", build_root=tmp_path)
+    ref = build_controller(plan("sortfree", "spec_sf64"), "float64", build_root=tmp_path)
+    grid = np.linspace(-1.1, 1.1, 45)
+    rows = np.array(list(itertools.product(grid, grid)))
+    y1, f1 = sfree.step_batch(rows)
+    y2, f2 = eiasc.step_batch(rows)
+    y3, _ = ref.step_batch(rows)
+    assert np.array_equal(f1, f2) and np.array_equal(y1, y2)
+    assert np.abs(y1 - y3).max() < 4e-7  # |y| <= 1: a few float32 ulp
+    assert np.ptp(y1) > 1.0
