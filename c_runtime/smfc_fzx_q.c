@@ -48,18 +48,18 @@ void smfc_it2_mf_eval_q(const smfc_it2_mf_q *mf, smfc_q x, smfc_q *lo, smfc_q *h
     smfc_q l;
     smfc_q h;
     switch (mf->kind) {
-    case SMFC_MF_IT2_GMEAN:
-        smfc_mf_it2_gmean_q(mf, x, lo, hi);
-        return;
+    case SMFC_MF_IT2_GMEAN: /* each kind's function orders [l, h] itself (again below: a no-op) */
+        smfc_mf_it2_gmean_q(mf, x, &l, &h);
+        break;
     case SMFC_MF_IT2_GSIGMA:
-        smfc_mf_it2_gsigma_q(mf, x, lo, hi);
-        return;
+        smfc_mf_it2_gsigma_q(mf, x, &l, &h);
+        break;
     case SMFC_MF_IT2_TWIDTH:
-        smfc_mf_it2_twidth_q(mf, x, lo, hi);
-        return;
+        smfc_mf_it2_twidth_q(mf, x, &l, &h);
+        break;
     case SMFC_MF_IT2_TCENTRE:
-        smfc_mf_it2_tcentre_q(mf, x, lo, hi);
-        return;
+        smfc_mf_it2_tcentre_q(mf, x, &l, &h);
+        break;
     case SMFC_MF_IT2_ELLIP: { /* r = |x - c| / d, both on the input's grid */
         const int64_t dd = (int64_t)x - (int64_t)p[0];
         const uint32_t ad = (uint32_t)(dd < 0 ? -dd : dd);

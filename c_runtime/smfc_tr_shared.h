@@ -80,9 +80,10 @@ static void wm_no_fire(SMFC_TR_VALUE bounds[4], SMFC_TR_VALUE no_fire_l, SMFC_TR
     bounds[3] = no_fire_r;
 }
 
-/* r[0..n) = the rules in the order ord[0..n) (x = c, or -c when neg, rule index in lam): one
- * end loaded in the order the generator sorted it to (ascending x, ties in rule order: the
- * order the sorts of the including file produce, so the slots are theirs exactly) */
+/* r[0..n) = the rules in the order ord[0..n) (x = c, or -c when neg): one end loaded in the
+ * order the generator sorted it to (ascending x, ties in rule order: the order the sorts of
+ * the including file produce, so the slots are theirs exactly; lam, the rule index the sorts
+ * break ties by, is not read by the four methods and is left unset) */
 static void load_ordered(const SMFC_TR_VALUE *c, int neg, const SMFC_TR_VALUE *f_lo,
                          const SMFC_TR_VALUE *f_hi, const unsigned short *ord, size_t n,
                          SMFC_TR_SLOT *r)
@@ -93,7 +94,6 @@ static void load_ordered(const SMFC_TR_VALUE *c, int neg, const SMFC_TR_VALUE *f
         r[j].x = neg ? -c[i] : c[i];
         r[j].f_lo = f_lo[i];
         r[j].f_hi = f_hi[i];
-        r[j].lam = i;
     }
 }
 
