@@ -21,6 +21,8 @@ from smfc_fmi import target as tgt
 from smfc_fmi.backends.fixed import formats
 from smfc_fmi.build import arm
 from smfc_fmi.sim.target import target_report
+from smfc_fmi.target.emulate import emulate
+from smfc_fmi.target.profile import profile, table
 
 EX = load_example()
 KINDS = ("fuzzy_gain", "conventional", "adaptive_gain")
@@ -248,3 +250,23 @@ def test_cli_target_float32_it2_does_not_fit() -> None:
     rep = json.loads(proc.stdout)
     assert rep["fits"] is False and rep["cpu_share"] > 1.0 and rep["out_dir"] is None
     assert "does not fit" in proc.stderr and "emulation (profile): 100%" in proc.stderr
+
+
+@pytest.mark.c
+def test_function_profile_accounts_for_every_cycle(tmp_path: Path) -> None:
+    """smfc_fmi.target.profile: the per-function cycles of each step add up to the emulator's
+    cycles of that run (self, and with the soft-float helpers charged to their callers), and
+    the step function is charged."""
+    require_tool("arm-none-eabi-gcc")
+    _need_unicorn()
+    plan = EX.controller("adaptive_gain").lower()
+    tb = tgt.build_target(plan, "float32", tmp_path)
+    rows = [[0.01 * k, 0.1, 0.0, 0.05, 0.0][:len(plan.inputs)] for k in range(12)]
+    own, charged, cycles = profile(tb, rows)
+    assert cycles == emulate(tb, rows).cycles
+    assert sum(own.values()) == sum(charged.values()) == sum(cycles)
+    step = f"{plan.name}_step"
+    assert own[step] > 0 and charged[step] > own[step]  # float32: soft-float helpers
+    assert any(f.startswith("__aeabi_f") for f in own) and not any(
+        f.startswith("__") for f, c in charged.items() if c)
+    assert f"12 steps, worst {max(cycles)} cycles" in table(own, charged, cycles)

@@ -22,7 +22,6 @@ from .. import catalog
 from ..backends import Backend
 from ..plan import FuzzySystem
 
-
 #: the IT2 kinds with a fixed-point function of their own (c_runtime/smfc_fzx_q.h); the others
 #: go through smfc_it2_mf_eval_q
 FIXED_IT2_KINDS = frozenset({"it2_gmean", "it2_gsigma", "it2_twidth", "it2_tcentre"})

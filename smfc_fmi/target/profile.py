@@ -41,20 +41,27 @@ class FunctionProfiler(Profiler):
         self.starts, self.names = functions(tb)
         self.by_function: Counter[str] = Counter()
         self.with_helpers: Counter[str] = Counter()
-        self._caller = "?"
+        self._caller = self._last = "?"
         super().__init__(uc, unicorn, tb.insns, tb.syms["smfc_bench_begin"],
                          tb.syms["smfc_bench_end"])
 
     def _block(self, uc_: object, address: int, size: int, _user: object) -> None:
+        was_on = self._st[0]
         before = 0 if address == self._begin else self._st[2]
         super()._block(uc_, address, size, _user)
         if self._st[0]:
             k = bisect.bisect_right(self.starts, address) - 1
             name = self.names[k] if k >= 0 else "?"
-            if not name.startswith("__"):
-                self._caller = name
-            self.by_function[name] += self._st[2] - before
-            self.with_helpers[self._caller] += self._st[2] - before
+            self._charge(name, self._st[2] - before)
+        elif was_on:  # the step ended: the taken branch into smfc_bench_end, to the brancher
+            self._charge(self._last, self.cycles[-1] - before)
+
+    def _charge(self, name: str, cycles: int) -> None:
+        if not name.startswith("__"):
+            self._caller = name
+        self._last = name
+        self.by_function[name] += cycles
+        self.with_helpers[self._caller] += cycles
 
 
 def profile(tb: TargetBuild, inputs: Sequence[Sequence[int | float]]
