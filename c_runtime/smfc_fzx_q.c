@@ -255,10 +255,13 @@ SMFC_BODY unsigned it2_finish(const smfc_it2_system_q *fs, const unsigned short 
                               smfc_q *y, smfc_q *y_l, smfc_q *y_r)
 {
     const int any = !valid ? 0 : (top >= 0x20000000u ? 1 : far_firings(fs, x, w));
-    if (any && (order != NULL ? smfc_tr_reduce_ordered_q(fs->reducer, fs->c_lo, fs->c_hi,
-                                                         w->f_lo, w->f_hi, fs->n_rules, order,
-                                                         fs->q, fs->no_fire, fs->no_fire,
-                                                         w->work, y_l, y_r)
+    /* the firings are valid by construction here (lower <= upper grades in [0, 1], rounded
+     * products or minima), and any says one upper firing is > 0: the ordered reducer runs
+     * unchecked */
+    if (any && (order != NULL ? smfc_tr_reduce_fired_q(fs->reducer, fs->c_lo, fs->c_hi,
+                                                       w->f_lo, w->f_hi, fs->n_rules, order,
+                                                       fs->q, fs->no_fire, fs->no_fire,
+                                                       w->work, y_l, y_r)
                               : smfc_tr_reduce_q(fs->reducer, fs->c_lo, fs->c_hi, w->f_lo,
                                                  w->f_hi, fs->n_rules, fs->q, fs->no_fire,
                                                  fs->no_fire, w->work, y_l, y_r)) == SMFC_TR_OK) {

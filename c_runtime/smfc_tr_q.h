@@ -72,6 +72,15 @@ int smfc_tr_reduce_ordered_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q 
                              const unsigned short *order, smfc_q q, smfc_q no_fire_l,
                              smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l, smfc_q *y_r);
 
+/* smfc_tr_reduce_ordered_q on firings valid by construction, unchecked: 0 <= f_lo <= f_hi <=
+ * 2^30 and one f_hi > 0, as the IT2 engine and the steps specialised at generation produce
+ * them (smfc_fzx_q.c); order and work not NULL, n <= SMFC_TR_MAX_RULES_Q (else, and for a
+ * method that takes no order, smfc_tr_reduce_ordered_q with its check) */
+int smfc_tr_reduce_fired_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
+                           const smfc_q *f_lo, const smfc_q *f_hi, size_t n,
+                           const unsigned short *order, smfc_q q, smfc_q no_fire_l,
+                           smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l, smfc_q *y_r);
+
 /* the four Wu-Mendel bounds {y_l lower, y_l upper, y_r lower, y_r upper} */
 int smfc_tr_wm_bounds_q(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
                         const smfc_q *f_hi, size_t n, smfc_q no_fire_l, smfc_q no_fire_r,

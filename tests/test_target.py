@@ -238,8 +238,8 @@ def test_pessimistic_cycles_shares_and_fits(tmp_path: Path) -> None:
 
 
 def test_cli_target_float32_it2_does_not_fit() -> None:
-    """`smfc target examples/it2_pendulum.py --numeric float32`: over its 1 ms period, so it
-    says so and exits 1; progress goes to stderr; no --out: no out_dir in the report."""
+    """`smfc target examples/it2_pendulum.py --numeric float32`: over half its 1 ms period
+    (pessimistic), so it says so and exits 1; progress goes to stderr; no --out: no out_dir in the report."""
     require_tool("arm-none-eabi-gcc")
     _need_unicorn()
     proc = subprocess.run([sys.executable, "-m", "smfc_fmi", "target",
@@ -248,7 +248,9 @@ def test_cli_target_float32_it2_does_not_fit() -> None:
                           cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 1, proc.stderr
     rep = json.loads(proc.stdout)
-    assert rep["fits"] is False and rep["cpu_share"] > 1.0 and rep["out_dir"] is None
+    # about 55 % of the period nominal, 70 % pessimistic: over the 50 % a step may take
+    assert rep["fits"] is False and 0.3 < rep["cpu_share"] < 1.0 < 2 * rep["cpu_share_pessimistic"]
+    assert rep["out_dir"] is None
     assert "does not fit" in proc.stderr and "emulation (profile): 100%" in proc.stderr
 
 
