@@ -444,25 +444,6 @@ static smfc_real iasc_sorted(const smfc_tr_slot_f *r, size_t n)
     return y;
 }
 
-static smfc_real eiasc_sorted(const smfc_tr_slot_f *r, size_t n)
-{
-    size_t j;
-    smfc_real a, b, y;
-    lower_sums(r, n, &a, &b);
-    y = r[n - 1u].x;
-    for (j = 0; j < n; j++) {
-        smfc_real dw = r[j].f_hi - r[j].f_lo;
-        a += r[j].x * dw;
-        b += dw;
-        if (b > SMFC_R(0.0)) {
-            y = a / b;
-            if (j + 1u == n || y <= r[j + 1u].x) {
-                break;
-            }
-        }
-    }
-    return y;
-}
 
 /* ---- sortfree (no sorting: the slots stay in rule order) ---- */
 
@@ -639,6 +620,30 @@ static smfc_real first_order_left(const smfc_real *c, int neg, const smfc_real *
 #define SMFC_TR_VALUE smfc_real
 #define SMFC_TR_SLOT smfc_tr_slot_f
 #include "smfc_tr_shared.h"
+
+/* sum(x f_lo) and sum(f_lo) in sorted order (lower_sums), then the upward sweep */
+SMFC_BODY smfc_real eiasc_on(const eiasc_end *e, size_t n)
+{
+    size_t j;
+    smfc_real a = SMFC_R(0.0), b = SMFC_R(0.0), y;
+    for (j = 0; j < n; j++) {
+        a += end_x(e, j) * end_lo(e, j);
+        b += end_lo(e, j);
+    }
+    y = end_x(e, n - 1u);
+    for (j = 0; j < n; j++) {
+        smfc_real dw = end_hi(e, j) - end_lo(e, j);
+        a += end_x(e, j) * dw;
+        b += dw;
+        if (b > SMFC_R(0.0)) {
+            y = a / b;
+            if (j + 1u == n || y <= end_x(e, j + 1u)) {
+                break;
+            }
+        }
+    }
+    return y;
+}
 
 static void wm_left(const smfc_real *c, int neg, const smfc_real *f_lo, const smfc_real *f_hi,
                     size_t n, smfc_real *lower, smfc_real *upper)

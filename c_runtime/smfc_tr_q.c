@@ -225,61 +225,6 @@ static smfc_q iasc_sorted(const smfc_tr_slot_q *r, size_t n)
     return qdiv(ya, yb);
 }
 
-/* one sorted end as EIASC reads it: the slots r, or (r NULL) the rules ord[0..n) of the
- * consequents c (negated when neg) and firings f_lo, f_hi, read where they are (the ordered
- * path: no copy into slots) */
-typedef struct {
-    const smfc_tr_slot_q *r;
-    const smfc_q *c;
-    const smfc_q *f_lo;
-    const smfc_q *f_hi;
-    const unsigned short *ord;
-    int neg;
-} eiasc_end;
-
-SMFC_BODY int64_t end_x(const eiasc_end *e, size_t j)
-{
-    return e->r != NULL ? e->r[j].x : (e->neg ? -(int64_t)e->c[e->ord[j]] : e->c[e->ord[j]]);
-}
-
-SMFC_BODY int64_t end_lo(const eiasc_end *e, size_t j)
-{
-    return e->r != NULL ? e->r[j].f_lo : e->f_lo[e->ord[j]];
-}
-
-SMFC_BODY int64_t end_hi(const eiasc_end *e, size_t j)
-{
-    return e->r != NULL ? e->r[j].f_hi : e->f_hi[e->ord[j]];
-}
-
-SMFC_BODY smfc_q eiasc_on(const eiasc_end *e, size_t n)
-{
-    size_t j;
-    int64_t a = 0, b = 0, ya = end_x(e, n - 1u), yb = 1;
-    for (j = 0; j < n; j++) {
-        a += end_lo(e, j) * end_x(e, j);
-        b += end_lo(e, j);
-    }
-    for (j = 0; j < n; j++) {
-        const int64_t dw = end_hi(e, j) - end_lo(e, j);
-        a += dw * end_x(e, j);
-        b += dw;
-        if (b > 0) {
-            ya = a;
-            yb = b;
-            if (j + 1u == n || a <= end_x(e, j + 1u) * b) { /* y <= x_{j+1} */
-                break;
-            }
-        }
-    }
-    return qdiv(ya, yb);
-}
-
-static smfc_q eiasc_sorted(const smfc_tr_slot_q *r, size_t n)
-{
-    const eiasc_end e = { r, NULL, NULL, NULL, NULL, 0 };
-    return eiasc_on(&e, n);
-}
 
 /* ---- sorting-free (3.51-3.58) ----
  * Selector lambda_j = (1 + s_j) / 2 with s_j in {-1, 0, +1} (lower, half, upper firing); with
@@ -392,6 +337,29 @@ static smfc_q first_order_left(const smfc_q *c, int neg, const smfc_q *f_lo,
 #define SMFC_TR_VALUE smfc_q
 #define SMFC_TR_SLOT smfc_tr_slot_q
 #include "smfc_tr_shared.h"
+
+SMFC_BODY smfc_q eiasc_on(const eiasc_end *e, size_t n)
+{
+    size_t j;
+    int64_t a = 0, b = 0, ya = end_x(e, n - 1u), yb = 1;
+    for (j = 0; j < n; j++) {
+        a += (int64_t)end_lo(e, j) * end_x(e, j);
+        b += end_lo(e, j);
+    }
+    for (j = 0; j < n; j++) {
+        const int64_t dw = (int64_t)end_hi(e, j) - end_lo(e, j);
+        a += dw * end_x(e, j);
+        b += dw;
+        if (b > 0) {
+            ya = a;
+            yb = b;
+            if (j + 1u == n || a <= (int64_t)end_x(e, j + 1u) * b) { /* y <= x_{j+1} */
+                break;
+            }
+        }
+    }
+    return qdiv(ya, yb);
+}
 
 static void wm_left(const smfc_q *c, int neg, const smfc_q *f_lo, const smfc_q *f_hi,
                     size_t n, smfc_q *lower, smfc_q *upper)
@@ -597,16 +565,8 @@ int smfc_tr_reduce_fired_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c
         return smfc_tr_reduce_ordered_q(m, c_lo, c_hi, f_lo, f_hi, n, order, q, no_fire_l,
                                         no_fire_r, work, y_l, y_r);
     }
-    if (m == SMFC_TR_EIASC || m == SMFC_TR_SORTFREE) {
-        /* the exact methods give the same raw value (smfc_tr_q.h): sortfree runs EIASC, on
-         * the firings where they are (the slots EIASC would read, without the copy) */
-        const eiasc_end left = { NULL, c_lo, f_lo, f_hi, order, 0 };
-        const eiasc_end right = { NULL, c_hi, f_lo, f_hi, order + n, 1 };
-        const smfc_q yl = eiasc_on(&left, n);
-        *y_r = -eiasc_on(&right, n);
-        *y_l = yl;
-        return SMFC_TR_OK;
-    }
-    ordered_sides(m, c_lo, c_hi, f_lo, f_hi, order, n, work, y_l, y_r);
+    /* the exact methods give the same raw value (smfc_tr_q.h): sortfree runs EIASC here */
+    ordered_sides(m == SMFC_TR_SORTFREE ? SMFC_TR_EIASC : m, c_lo, c_hi, f_lo, f_hi, order, n,
+                  work, y_l, y_r);
     return SMFC_TR_OK;
 }

@@ -3,8 +3,9 @@
  * the dispatch of the four sorting methods (KM, EKM, IASC, EIASC) on one sorted end, and the
  * extent of the fired consequents (Wu-Mendel), and the sorting methods on ends whose order was
  * decided at generation (constant consequents: no sort in the step, no check of them). Private to smfc_tr.c and smfc_tr_q.c: each
- * defines SMFC_TR_VALUE (its number type) and SMFC_TR_SLOT (its slot type), the four static
- * *_sorted functions, wm_left and check_firings, then includes this file once.
+ * defines SMFC_TR_VALUE (its number type) and SMFC_TR_SLOT (its slot type), km_sorted,
+ * ekm_sorted, iasc_sorted, wm_left and check_firings, then includes this file once, then
+ * defines eiasc_on (EIASC on one end, read through eiasc_end).
  */
 #if !defined(SMFC_TR_VALUE) || !defined(SMFC_TR_SLOT)
 #error "define SMFC_TR_VALUE and SMFC_TR_SLOT before including smfc_tr_shared.h"
@@ -15,10 +16,53 @@
 static SMFC_TR_VALUE km_sorted(const SMFC_TR_SLOT *r, size_t n);
 static SMFC_TR_VALUE ekm_sorted(const SMFC_TR_SLOT *r, size_t n, size_t k0);
 static SMFC_TR_VALUE iasc_sorted(const SMFC_TR_SLOT *r, size_t n);
-static SMFC_TR_VALUE eiasc_sorted(const SMFC_TR_SLOT *r, size_t n);
 static void wm_left(const SMFC_TR_VALUE *c, int neg, const SMFC_TR_VALUE *f_lo,
                     const SMFC_TR_VALUE *f_hi, size_t n, SMFC_TR_VALUE *lower,
                     SMFC_TR_VALUE *upper);
+/* one sorted end as EIASC reads it: the slots r, or (r NULL) the rules ord[0..n) of the
+ * consequents c (x = -c when neg) and firings f_lo, f_hi, read where they are (the ordered
+ * path: the values the loaded slots would hold, without the copy) */
+typedef struct {
+    const SMFC_TR_SLOT *r;
+    const SMFC_TR_VALUE *c;
+    const SMFC_TR_VALUE *f_lo;
+    const SMFC_TR_VALUE *f_hi;
+    const unsigned short *ord;
+    int neg;
+} eiasc_end;
+
+SMFC_BODY SMFC_TR_VALUE end_x(const eiasc_end *e, size_t j)
+{
+    return e->r != NULL ? e->r[j].x : (e->neg ? -e->c[e->ord[j]] : e->c[e->ord[j]]);
+}
+
+SMFC_BODY SMFC_TR_VALUE end_lo(const eiasc_end *e, size_t j)
+{
+    return e->r != NULL ? e->r[j].f_lo : e->f_lo[e->ord[j]];
+}
+
+SMFC_BODY SMFC_TR_VALUE end_hi(const eiasc_end *e, size_t j)
+{
+    return e->r != NULL ? e->r[j].f_hi : e->f_hi[e->ord[j]];
+}
+
+/* EIASC on one end (the including file defines it after this file) */
+static SMFC_TR_VALUE eiasc_on(const eiasc_end *e, size_t n);
+
+static SMFC_TR_VALUE eiasc_sorted(const SMFC_TR_SLOT *r, size_t n)
+{
+    const eiasc_end e = { r, NULL, NULL, NULL, NULL, 0 };
+    return eiasc_on(&e, n);
+}
+
+/* EIASC on the end whose rules ord[0..n) are in order, read in place (inlined: x = c or -c is
+ * decided at each of the two calls) */
+SMFC_BODY SMFC_TR_VALUE eiasc_given(const SMFC_TR_VALUE *c, int neg, const SMFC_TR_VALUE *f_lo,
+                                    const SMFC_TR_VALUE *f_hi, const unsigned short *ord, size_t n)
+{
+    const eiasc_end e = { NULL, c, f_lo, f_hi, ord, neg };
+    return eiasc_on(&e, n);
+}
 /* and the firings' part of the input check: OK, NO_FIRE or INVALID for f_lo, f_hi, n alone */
 static int check_firings(const SMFC_TR_VALUE *f_lo, const SMFC_TR_VALUE *f_hi, size_t n);
 
@@ -105,6 +149,12 @@ static void ordered_sides(smfc_tr_method m, const SMFC_TR_VALUE *c_lo, const SMF
                           SMFC_TR_VALUE *y_l, SMFC_TR_VALUE *y_r)
 {
     SMFC_TR_VALUE yl;
+    if (m == SMFC_TR_EIASC) { /* reads the firings in place through the orders: no copy */
+        yl = eiasc_given(c_lo, 0, f_lo, f_hi, order, n);
+        *y_r = -eiasc_given(c_hi, 1, f_lo, f_hi, order + n, n);
+        *y_l = yl;
+        return;
+    }
     load_ordered(c_lo, 0, f_lo, f_hi, order, n, work);
     yl = on_sorted(m, work, n, 0);
     load_ordered(c_hi, 1, f_lo, f_hi, order + n, n, work);
