@@ -701,12 +701,18 @@ SMFC_BODY int check_inputs(const smfc_real *c_lo, const smfc_real *c_hi, const s
     if (n == 0 || (cons && (c_lo == NULL || c_hi == NULL)) || f_lo == NULL || f_hi == NULL) {
         return SMFC_TR_INVALID;
     }
-    for (i = 0; i < n; i++) { /* no early exit; integer compares of the order keys */
-        const smfc_key_f fl = smfc_order_key_f(f_lo[i], &bad), fh = smfc_order_key_f(f_hi[i], &bad);
-        const smfc_key_f cl = cons ? smfc_order_key_f(c_lo[i], &bad) : SMFC_KEY_ZERO;
-        const smfc_key_f ch = cons ? smfc_order_key_f(c_hi[i], &bad) : SMFC_KEY_ZERO;
-        bad |= (cl > ch) | (fl < SMFC_KEY_ZERO) | (fl > fh); /* c_lo > c_hi, f_lo < 0, f_lo > f_hi */
-        fired |= fh > SMFC_KEY_ZERO;                          /* f_hi > 0 */
+    for (i = 0; i < n; i++) { /* no early exit; integer compares of the bits */
+        /* firings: finite (magnitude below the exponent mask), not < 0 (a sign bit with a
+         * magnitude), f_lo <= f_hi (then the magnitudes' order); f_hi > 0: a magnitude */
+        const smfc_key_f ul = smfc_real_bits_f(f_lo[i]), uh = smfc_real_bits_f(f_hi[i]);
+        const smfc_key_f ml = ul & ~SMFC_KEY_ZERO, mh = uh & ~SMFC_KEY_ZERO;
+        bad |= (ml >= SMFC_KEY_EXP) | (mh >= SMFC_KEY_EXP) | (ul > SMFC_KEY_ZERO) |
+               (uh > SMFC_KEY_ZERO) | (ml > mh);
+        fired |= mh != 0u;
+        if (cons) { /* consequents: finite, c_lo <= c_hi (their order keys) */
+            const smfc_key_f cl = smfc_order_key_f(c_lo[i], &bad);
+            bad |= cl > smfc_order_key_f(c_hi[i], &bad);
+        }
     }
     if (bad) {
         return SMFC_TR_INVALID;
