@@ -702,13 +702,13 @@ SMFC_BODY int check_inputs(const smfc_real *c_lo, const smfc_real *c_hi, const s
         return SMFC_TR_INVALID;
     }
     for (i = 0; i < n; i++) { /* no early exit; integer compares of the bits */
-        /* firings: finite (magnitude below the exponent mask), not < 0 (a sign bit with a
-         * magnitude), f_lo <= f_hi (then the magnitudes' order); f_hi > 0: a magnitude */
+        /* firings, their bits with -0.0 read as 0.0: as unsigned integers, valid firings
+         * (finite, >= 0, f_lo <= f_hi) are exactly 0 <= lo <= hi < the exponent mask (a
+         * negative value has the top bit, NaN and inf the whole exponent); f_hi > 0: hi != 0 */
         const smfc_key_f ul = smfc_real_bits_f(f_lo[i]), uh = smfc_real_bits_f(f_hi[i]);
-        const smfc_key_f ml = ul & ~SMFC_KEY_ZERO, mh = uh & ~SMFC_KEY_ZERO;
-        bad |= (ml >= SMFC_KEY_EXP) | (mh >= SMFC_KEY_EXP) | (ul > SMFC_KEY_ZERO) |
-               (uh > SMFC_KEY_ZERO) | (ml > mh);
-        fired |= mh != 0u;
+        const smfc_key_f lo = ul == SMFC_KEY_ZERO ? 0u : ul, hi = uh == SMFC_KEY_ZERO ? 0u : uh;
+        bad |= (lo > hi) | (hi >= SMFC_KEY_EXP);
+        fired |= hi != 0u;
         if (cons) { /* consequents: finite, c_lo <= c_hi (their order keys) */
             const smfc_key_f cl = smfc_order_key_f(c_lo[i], &bad);
             bad |= cl > smfc_order_key_f(c_hi[i], &bad);
