@@ -247,24 +247,29 @@ static SMFC_COLD int far_firings(const smfc_it2_system_q *fs, const smfc_q *x, c
     return scale != 0xFFFFFFFFu;
 }
 
-/* the far-tail firings when the largest upper firing top is below 1/2 (every rule in some
- * tail: recomputed with a shared exponent, above), then the type reduction; the no_fire
- * values when the system is not valid (too many inputs) */
-SMFC_BODY unsigned it2_finish(const smfc_it2_system_q *fs, const unsigned short *order,
-                              const smfc_q *x, int valid, uint32_t top, const smfc_it2_work_q *w,
-                              smfc_q *y, smfc_q *y_l, smfc_q *y_r)
+/* 1 when the firings of w (top: the largest upper one) have one upper firing > 0: top >= 1/2,
+ * or else the far-tail firings (every rule in some tail: recomputed with a shared exponent,
+ * above); 0 too when the system is not valid (too many inputs) */
+SMFC_BODY int it2_any(const smfc_it2_system_q *fs, const smfc_q *x, int valid, uint32_t top,
+                      const smfc_it2_work_q *w)
 {
-    const int any = !valid ? 0 : (top >= 0x20000000u ? 1 : far_firings(fs, x, w));
-    /* the firings are valid by construction here (lower <= upper grades in [0, 1], rounded
-     * products or minima), and any says one upper firing is > 0: the ordered reducer runs
-     * unchecked */
-    if (any && (order != NULL ? smfc_tr_reduce_fired_q(fs->reducer, fs->c_lo, fs->c_hi,
-                                                       w->f_lo, w->f_hi, fs->n_rules, order,
-                                                       fs->q, fs->no_fire, fs->no_fire,
-                                                       w->work, y_l, y_r)
-                              : smfc_tr_reduce_q(fs->reducer, fs->c_lo, fs->c_hi, w->f_lo,
-                                                 w->f_hi, fs->n_rules, fs->q, fs->no_fire,
-                                                 fs->no_fire, w->work, y_l, y_r)) == SMFC_TR_OK) {
+    return !valid ? 0 : (top >= 0x20000000u ? 1 : far_firings(fs, x, w));
+}
+
+/* the ordered reducer on the firings of w: valid by construction (lower <= upper grades in
+ * [0, 1], rounded products or minima) and one upper firing > 0 (it2_any), so unchecked */
+SMFC_BODY int it2_fired(const smfc_it2_system_q *fs, const unsigned short *order,
+                        const smfc_it2_work_q *w, smfc_q *y_l, smfc_q *y_r)
+{
+    return smfc_tr_reduce_fired_q(fs->reducer, fs->c_lo, fs->c_hi, w->f_lo, w->f_hi, fs->n_rules,
+                                  order, fs->q, fs->no_fire, fs->no_fire, w->work, y_l, y_r);
+}
+
+/* y = (y_l + y_r) / 2 when the reducer gave OK (ok), else the no_fire values */
+SMFC_BODY unsigned it2_result(const smfc_it2_system_q *fs, int ok, smfc_q *y, smfc_q *y_l,
+                              smfc_q *y_r)
+{
+    if (ok) {
         *y = (smfc_q)smfc_round_shr_q((int64_t)*y_l + *y_r, 1u);
         return 0u;
     }
@@ -272,6 +277,20 @@ SMFC_BODY unsigned it2_finish(const smfc_it2_system_q *fs, const unsigned short 
     *y_r = fs->no_fire;
     *y = fs->no_fire;
     return SMFC_FLAG_NO_FIRE;
+}
+
+/* the end of an evaluation: the reducer with the orders given (order not NULL), or sorting */
+SMFC_BODY unsigned it2_finish(const smfc_it2_system_q *fs, const unsigned short *order,
+                              const smfc_q *x, int valid, uint32_t top, const smfc_it2_work_q *w,
+                              smfc_q *y, smfc_q *y_l, smfc_q *y_r)
+{
+    const int any = it2_any(fs, x, valid, top, w);
+    return it2_result(fs, any && (order != NULL ? it2_fired(fs, order, w, y_l, y_r)
+                                                : smfc_tr_reduce_q(fs->reducer, fs->c_lo, fs->c_hi,
+                                                                   w->f_lo, w->f_hi, fs->n_rules,
+                                                                   fs->q, fs->no_fire, fs->no_fire,
+                                                                   w->work, y_l, y_r)) == SMFC_TR_OK,
+                      y, y_l, y_r);
 }
 
 /* smfc_it2_eval_q and smfc_it2o_eval_q (order NULL: the reducer sorts) */
@@ -353,4 +372,13 @@ unsigned smfc_it2_reduce_q(const smfc_it2_system_q *fs, const unsigned short *or
 {
     return it2_finish(fs, order, x, fs->n_inputs <= SMFC_MAX_INPUTS, top > 0 ? (uint32_t)top : 0u,
                       w, y, y_l, y_r);
+}
+
+unsigned smfc_it2_reduce_ordered_q(const smfc_it2_system_q *fs, const unsigned short *order,
+                                   const smfc_q *x, smfc_q top, const smfc_it2_work_q *w,
+                                   smfc_q *y, smfc_q *y_l, smfc_q *y_r)
+{
+    const int any = it2_any(fs, x, fs->n_inputs <= SMFC_MAX_INPUTS && order != NULL,
+                            top > 0 ? (uint32_t)top : 0u, w);
+    return it2_result(fs, any && it2_fired(fs, order, w, y_l, y_r) == SMFC_TR_OK, y, y_l, y_r);
 }

@@ -107,8 +107,8 @@ SMFC_INLINE void smfc_mf_it2_gmean_q(const smfc_it2_mf_q *mf, smfc_q x, smfc_q *
 {
     const smfc_q *p = mf->p;
     const smfc_q l = smfc_gauss_q(x, x <= p[2] ? p[1] : p[0], p[3], mf->sh[0]);
-    const smfc_q h = x < p[0] ? smfc_gauss_q(x, p[0], p[3], mf->sh[0])
-                              : (x > p[1] ? smfc_gauss_q(x, p[1], p[3], mf->sh[0]) : SMFC_Q30_ONE);
+    const smfc_q h = x < p[0] || x > p[1] ? smfc_gauss_q(x, x < p[0] ? p[0] : p[1], p[3], mf->sh[0])
+                                          : SMFC_Q30_ONE; /* the nearer mean; 1 between */
     smfc_it2_set_q(l, h, lo, hi);
 }
 
@@ -142,6 +142,13 @@ SMFC_INLINE void smfc_mf_it2_tcentre_q(const smfc_it2_mf_q *mf, smfc_q x, smfc_q
 unsigned smfc_it2_reduce_q(const smfc_it2_system_q *fs, const unsigned short *order,
                            const smfc_q *x, smfc_q top, const smfc_it2_work_q *w, smfc_q *y,
                            smfc_q *y_l, smfc_q *y_r);
+
+/* smfc_it2_reduce_q with the orders given (not NULL): it calls the ordered reducer alone, so a
+ * target image of a step with constant consequents links none of the sorting or closed-form
+ * reducers (flash) */
+unsigned smfc_it2_reduce_ordered_q(const smfc_it2_system_q *fs, const unsigned short *order,
+                                   const smfc_q *x, smfc_q top, const smfc_it2_work_q *w,
+                                   smfc_q *y, smfc_q *y_l, smfc_q *y_r);
 
 /* firing intervals, type reduction, y = (y_l + y_r) / 2; 0 or SMFC_FLAG_NO_FIRE */
 unsigned smfc_it2_eval_q(const smfc_it2_system_q *fs, const smfc_q *x,

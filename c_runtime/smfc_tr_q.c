@@ -560,10 +560,18 @@ int smfc_tr_reduce_fired_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c
                            const unsigned short *order, smfc_q q, smfc_q no_fire_l,
                            smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l, smfc_q *y_r)
 {
-    if (order == NULL || work == NULL || c_lo == NULL || c_hi == NULL || y_l == NULL ||
-        y_r == NULL || n == 0 || n > SMFC_TR_MAX_RULES_Q || (unsigned)m > (unsigned)SMFC_TR_SORTFREE) {
-        return smfc_tr_reduce_ordered_q(m, c_lo, c_hi, f_lo, f_hi, n, order, q, no_fire_l,
-                                        no_fire_r, work, y_l, y_r);
+    (void)q;
+    if ((unsigned)m > (unsigned)SMFC_TR_SORTFREE || order == NULL) { /* no order to take */
+        if (y_l != NULL && y_r != NULL) {
+            *y_l = no_fire_l;
+            *y_r = no_fire_r;
+        }
+        return SMFC_TR_INVALID;
+    }
+    if (work == NULL || c_lo == NULL || c_hi == NULL || y_l == NULL || y_r == NULL || n == 0 ||
+        n > SMFC_TR_MAX_RULES_Q) { /* the checked path (it refuses these) */
+        return reduce_given(m == SMFC_TR_SORTFREE ? SMFC_TR_EIASC : m, c_lo, c_hi, f_lo, f_hi, n,
+                            order, no_fire_l, no_fire_r, work, y_l, y_r);
     }
     /* the exact methods give the same raw value (smfc_tr_q.h): sortfree runs EIASC here */
     ordered_sides(m == SMFC_TR_SORTFREE ? SMFC_TR_EIASC : m, c_lo, c_hi, f_lo, f_hi, order, n,

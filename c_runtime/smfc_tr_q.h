@@ -74,8 +74,9 @@ int smfc_tr_reduce_ordered_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q 
 
 /* smfc_tr_reduce_ordered_q on firings valid by construction, unchecked: 0 <= f_lo <= f_hi <=
  * 2^30 and one f_hi > 0, as the IT2 engine and the steps specialised at generation produce
- * them (smfc_fzx_q.c); order and work not NULL, n <= SMFC_TR_MAX_RULES_Q (else, and for a
- * method that takes no order, smfc_tr_reduce_ordered_q with its check) */
+ * them (smfc_fzx_q.c); km, ekm, iasc, eiasc or sortfree with order not NULL (else
+ * SMFC_TR_INVALID and the no_fire values); NULL buffers, n = 0 or n > SMFC_TR_MAX_RULES_Q:
+ * refused by the checked path */
 int smfc_tr_reduce_fired_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
                            const smfc_q *f_lo, const smfc_q *f_hi, size_t n,
                            const unsigned short *order, smfc_q q, smfc_q no_fire_l,

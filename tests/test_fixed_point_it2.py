@@ -67,6 +67,7 @@ typedef smfc_mf_q smfc_it2_mf_q;
 typedef struct { smfc_q x; smfc_q f_lo; smfc_q f_hi; uint32_t lam; } smfc_tr_slot_q;
 """ + cffi_build.prototypes("smfc_fzx_q.h", ["smfc_it2_mf_eval_q", "smfc_normalise_q"])
          + cffi_build.prototypes("smfc_tr_q.h", ["smfc_tr_reduce_q", "smfc_tr_reduce_ordered_q",
+                                                        "smfc_tr_reduce_fired_q",
                                                         "smfc_tr_wm_bounds_q"]))
 _FILES = ("smfc_runtime.h", "smfc_enums.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h",
           "smfc_fuzzy_q.c", "smfc_tr_q.h", "smfc_tr_shared.h", "smfc_tr_q.c", "smfc_fzx_q.h", "smfc_fzx_q.c")
@@ -353,13 +354,28 @@ def test_ordered_reduction_is_the_sorted_one_bit_for_bit(rt) -> None:
         for m in ("km", "ekm", "iasc", "eiasc", "sortfree"):
             method = getattr(rt.lib, f"SMFC_TR_{m.upper()}")
             rc = rt.lib.smfc_tr_reduce_ordered_q(method, cl, ch, fl, fh, n, o, 0, 7, -7, work, yl, yr)
-            assert (rc, yl[0], yr[0]) == _reduce(rt, m, cl, ch, fl, fh), (trial, m)
+            want = _reduce(rt, m, cl, ch, fl, fh)
+            assert (rc, yl[0], yr[0]) == want, (trial, m)
+            if want[0] == 0:  # valid firings, one fired: the unchecked path is the same
+                rc = rt.lib.smfc_tr_reduce_fired_q(method, cl, ch, fl, fh, n, o, 0, 7, -7, work,
+                                                   yl, yr)
+                assert (rc, yl[0], yr[0]) == want, (trial, m)
     o = rt.ffi.new("unsigned short[]", [0, 1, 1, 0])
     for fl, fh, want in (([0, 0], [0, 0], 1), ([2, 1], [1, 1], -1), ([-1, 1], [1, 1], -1),
                          ([1, 1], [(1 << 30) + 1, 1], -1)):
         rc = rt.lib.smfc_tr_reduce_ordered_q(rt.lib.SMFC_TR_SORTFREE, [1, 2], [1, 2], fl, fh, 2, o,
                                              0, 7, -7, work, yl, yr)
         assert (rc, yl[0], yr[0]) == (want, 7, -7), (fl, fh)
+    # the unchecked path refuses what it cannot take: a method without orders, no order, and
+    # (through the checked path) no rules or no workspace
+    fl, fh = [1, 1], [1, 2]
+    for m, oo, n, w in ((rt.lib.SMFC_TR_NT, o, 2, work), (rt.lib.SMFC_TR_EIASC, rt.ffi.NULL, 2, work),
+                        (rt.lib.SMFC_TR_EIASC, o, 0, work), (rt.lib.SMFC_TR_EIASC, o, 2, rt.ffi.NULL)):
+        yl[0], yr[0] = 1, 1
+        rc = rt.lib.smfc_tr_reduce_fired_q(m, [1, 2], [1, 2], fl, fh, n, oo, 0, 7, -7, w, yl, yr)
+        assert (rc, yl[0], yr[0]) == (-1, 7, -7), (m, n)
+    assert rt.lib.smfc_tr_reduce_fired_q(rt.lib.SMFC_TR_SORTFREE, [1, 2], [1, 2], fl, fh, 2, o, 0,
+                                         7, -7, work, yl, yr) == 0
 
 
 def test_wm_bounds_lsb(rt) -> None:

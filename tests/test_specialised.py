@@ -58,7 +58,7 @@ def test_the_order_is_generated_only_for_sorting_reducers():
     text = render_controller(plan, "float64")["spec_text.c"]
     for m in SORTING:  # the float step computes the firings itself, then reduces in the order
         assert f"smfc_it2_reduce_f(&spec_text_fz_{m}_sys, spec_text_fz_{m}_order, f_lo" in text
-    assert "smfc_it2_reduce_q(&spec_text_fz_km_sys, spec_text_fz_km_order, fz_in, top, &w" in \
+    assert "smfc_it2_reduce_ordered_q(&spec_text_fz_km_sys, spec_text_fz_km_order, fz_in, top, &w" in \
         render_controller(plan, "q16.16")["spec_text.c"]
     for fs in plan.fuzzy_systems:
         order = base.consequent_order(fs, fs.c_lo, fs.c_hi)
@@ -151,7 +151,7 @@ def test_consequent_order_only_for_consequents_the_step_need_not_check() -> None
     assert base.consequent_order(sfree, sfree.c_lo, sfree.c_hi) is None
     assert base.consequent_order(sfree, sfree.c_lo, sfree.c_hi,
                                  reducers=catalog.FIXED_EXACT_REDUCERS) is not None
-    assert "smfc_it2_reduce_q(&spec_sfq_fz_sys, spec_sfq_fz_order, fz_in, top, &w" in \
+    assert "smfc_it2_reduce_ordered_q(&spec_sfq_fz_sys, spec_sfq_fz_order, fz_in, top, &w" in \
         render_controller(c.lower(), "q16.16")["spec_sfq.c"]
     # float32 runs sortfree on the orders too (the ordered EIASC), float64 does not
     assert "smfc_it2_reduce_f(&spec_sfq_fz_sys, spec_sfq_fz_order, f_lo" in \
