@@ -177,10 +177,10 @@ typedef uint64_t smfc_key_f;
 typedef union {
     double f;
     uint64_t u;
-} smfc_pun_f64;
+} smfc_pun_f;
 static inline smfc_key_f smfc_real_bits_f(smfc_real x)
 {
-    smfc_pun_f64 b;
+    smfc_pun_f b;
     b.f = x;
     return b.u;
 }
