@@ -444,25 +444,6 @@ static smfc_real iasc_sorted(const smfc_tr_slot_f *r, size_t n)
     return y;
 }
 
-static smfc_real eiasc_sorted(const smfc_tr_slot_f *r, size_t n)
-{
-    size_t j;
-    smfc_real a, b, y;
-    lower_sums(r, n, &a, &b);
-    y = r[n - 1u].x;
-    for (j = 0; j < n; j++) {
-        smfc_real dw = r[j].f_hi - r[j].f_lo;
-        a += r[j].x * dw;
-        b += dw;
-        if (b > SMFC_R(0.0)) {
-            y = a / b;
-            if (j + 1u == n || y <= r[j + 1u].x) {
-                break;
-            }
-        }
-    }
-    return y;
-}
 
 /* ---- sortfree (no sorting: the slots stay in rule order) ---- */
 
@@ -640,6 +621,30 @@ static smfc_real first_order_left(const smfc_real *c, int neg, const smfc_real *
 #define SMFC_TR_SLOT smfc_tr_slot_f
 #include "smfc_tr_shared.h"
 
+/* sum(x f_lo) and sum(f_lo) in sorted order (lower_sums), then the upward sweep */
+SMFC_BODY smfc_real eiasc_on(const eiasc_end *e, size_t n)
+{
+    size_t j;
+    smfc_real a = SMFC_R(0.0), b = SMFC_R(0.0), y;
+    for (j = 0; j < n; j++) {
+        a += end_x(e, j) * end_lo(e, j);
+        b += end_lo(e, j);
+    }
+    y = end_x(e, n - 1u);
+    for (j = 0; j < n; j++) {
+        smfc_real dw = end_hi(e, j) - end_lo(e, j);
+        a += end_x(e, j) * dw;
+        b += dw;
+        if (b > SMFC_R(0.0)) {
+            y = a / b;
+            if (j + 1u == n || y <= end_x(e, j + 1u)) {
+                break;
+            }
+        }
+    }
+    return y;
+}
+
 static void wm_left(const smfc_real *c, int neg, const smfc_real *f_lo, const smfc_real *f_hi,
                     size_t n, smfc_real *lower, smfc_real *upper)
 {
@@ -692,23 +697,27 @@ SMFC_BODY int check_inputs(const smfc_real *c_lo, const smfc_real *c_hi, const s
                            const smfc_real *f_hi, size_t n, int cons)
 {
     size_t i;
-    smfc_real nf = SMFC_R(0.0), top = SMFC_R(0.0);
-    int bad = 0;
+    int bad = 0, fired = 0;
     if (n == 0 || (cons && (c_lo == NULL || c_hi == NULL)) || f_lo == NULL || f_hi == NULL) {
         return SMFC_TR_INVALID;
     }
-    for (i = 0; i < n; i++) { /* no early exit, no branches */
-        const smfc_real fl = f_lo[i], fh = f_hi[i];
-        const smfc_real cl = cons ? c_lo[i] : SMFC_R(0.0), ch = cons ? c_hi[i] : SMFC_R(0.0);
-        nf += cons ? ((cl - cl) + (ch - ch)) + ((fl - fl) + (fh - fh)) /* 0, or NaN if one */
-                   : (fl - fl) + (fh - fh);                              /* is not finite */
-        bad |= (cl > ch) | (fl < SMFC_R(0.0)) | (fl > fh);
-        top = fh > top ? fh : top;
+    for (i = 0; i < n; i++) { /* no early exit; integer compares of the bits */
+        /* firings, their bits with -0.0 read as 0.0: as unsigned integers, valid firings
+         * (finite, >= 0, f_lo <= f_hi) are exactly 0 <= lo <= hi < the exponent mask (a
+         * negative value has the top bit, NaN and inf the whole exponent); f_hi > 0: hi != 0 */
+        const smfc_key_f ul = smfc_real_bits_f(f_lo[i]), uh = smfc_real_bits_f(f_hi[i]);
+        const smfc_key_f lo = ul == SMFC_KEY_ZERO ? 0u : ul, hi = uh == SMFC_KEY_ZERO ? 0u : uh;
+        bad |= (lo > hi) | (hi >= SMFC_KEY_EXP);
+        fired |= hi != 0u;
+        if (cons) { /* consequents: finite, c_lo <= c_hi (their order keys) */
+            const smfc_key_f cl = smfc_order_key_f(c_lo[i], &bad);
+            bad |= cl > smfc_order_key_f(c_hi[i], &bad);
+        }
     }
-    if (bad || !(nf == SMFC_R(0.0))) {
+    if (bad) {
         return SMFC_TR_INVALID;
     }
-    return top > SMFC_R(0.0) ? SMFC_TR_OK : SMFC_TR_NO_FIRE;
+    return fired ? SMFC_TR_OK : SMFC_TR_NO_FIRE;
 }
 
 int smfc_tr_check_f(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
@@ -890,10 +899,10 @@ int smfc_tr_reduce_ordered_f(smfc_tr_method m, const smfc_real *c_lo, const smfc
                              smfc_real no_fire_r, smfc_tr_slot_f *work, smfc_real *y_l,
                              smfc_real *y_r)
 {
-    if (order == NULL || (unsigned)m > (unsigned)SMFC_TR_EIASC) {
+    if (order == NULL || (unsigned)m > (unsigned)SMFC_TR_SORTFREE) {
         return smfc_tr_reduce_f(m, c_lo, c_hi, f_lo, f_hi, n, q, no_fire_l, no_fire_r, work, y_l,
                                 y_r);
     }
-    return reduce_given(m, c_lo, c_hi, f_lo, f_hi, n, order, no_fire_l, no_fire_r, work, y_l,
+    return reduce_given(m == SMFC_TR_SORTFREE ? SMFC_TR_EIASC : m, c_lo, c_hi, f_lo, f_hi, n, order, no_fire_l, no_fire_r, work, y_l,
                         y_r);
 }

@@ -225,28 +225,6 @@ static smfc_q iasc_sorted(const smfc_tr_slot_q *r, size_t n)
     return qdiv(ya, yb);
 }
 
-static smfc_q eiasc_sorted(const smfc_tr_slot_q *r, size_t n)
-{
-    size_t j;
-    int64_t a = 0, b = 0, ya = r[n - 1u].x, yb = 1;
-    for (j = 0; j < n; j++) {
-        a += (int64_t)r[j].f_lo * r[j].x;
-        b += r[j].f_lo;
-    }
-    for (j = 0; j < n; j++) {
-        const int64_t dw = (int64_t)r[j].f_hi - r[j].f_lo;
-        a += dw * r[j].x;
-        b += dw;
-        if (b > 0) {
-            ya = a;
-            yb = b;
-            if (j + 1u == n || a <= (int64_t)r[j + 1u].x * b) { /* y <= x_{j+1} */
-                break;
-            }
-        }
-    }
-    return qdiv(ya, yb);
-}
 
 /* ---- sorting-free (3.51-3.58) ----
  * Selector lambda_j = (1 + s_j) / 2 with s_j in {-1, 0, +1} (lower, half, upper firing); with
@@ -360,6 +338,29 @@ static smfc_q first_order_left(const smfc_q *c, int neg, const smfc_q *f_lo,
 #define SMFC_TR_SLOT smfc_tr_slot_q
 #include "smfc_tr_shared.h"
 
+SMFC_BODY smfc_q eiasc_on(const eiasc_end *e, size_t n)
+{
+    size_t j;
+    int64_t a = 0, b = 0, ya = end_x(e, n - 1u), yb = 1;
+    for (j = 0; j < n; j++) {
+        a += (int64_t)end_lo(e, j) * end_x(e, j);
+        b += end_lo(e, j);
+    }
+    for (j = 0; j < n; j++) {
+        const int64_t dw = (int64_t)end_hi(e, j) - end_lo(e, j);
+        a += dw * end_x(e, j);
+        b += dw;
+        if (b > 0) {
+            ya = a;
+            yb = b;
+            if (j + 1u == n || a <= (int64_t)end_x(e, j + 1u) * b) { /* y <= x_{j+1} */
+                break;
+            }
+        }
+    }
+    return qdiv(ya, yb);
+}
+
 static void wm_left(const smfc_q *c, int neg, const smfc_q *f_lo, const smfc_q *f_hi,
                     size_t n, smfc_q *lower, smfc_q *upper)
 {
@@ -402,9 +403,10 @@ static void wm_left(const smfc_q *c, int neg, const smfc_q *f_lo, const smfc_q *
 
 /* OK, NO_FIRE or INVALID for the inputs (see the header); cons 0: the firings' part alone
  * (c_lo, c_hi unread), for the ordered path, whose constant consequents the generator
- * validated (smfc_fmi/backends/base.py consequent_order); one copy for both (flash) */
-static int check_inputs(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
-                        const smfc_q *f_hi, size_t n, int cons)
+ * validated (smfc_fmi/backends/base.py consequent_order); inlined into both, so that the
+ * firings' check carries no consequent work (about 20 cycles a rule less on the Cortex-M3) */
+SMFC_BODY int check_inputs(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
+                           const smfc_q *f_hi, size_t n, int cons)
 {
     size_t i;
     int ok = 1, fired = 0;
@@ -551,4 +553,28 @@ int smfc_tr_reduce_ordered_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q 
     /* the exact methods give the same raw value (smfc_tr_q.h): sortfree runs EIASC here */
     return reduce_given(m == SMFC_TR_SORTFREE ? SMFC_TR_EIASC : m, c_lo, c_hi, f_lo, f_hi, n,
                         order, no_fire_l, no_fire_r, work, y_l, y_r);
+}
+
+int smfc_tr_reduce_fired_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q *c_hi,
+                           const smfc_q *f_lo, const smfc_q *f_hi, size_t n,
+                           const unsigned short *order, smfc_q q, smfc_q no_fire_l,
+                           smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l, smfc_q *y_r)
+{
+    (void)q;
+    if ((unsigned)m > (unsigned)SMFC_TR_SORTFREE || order == NULL) { /* no order to take */
+        if (y_l != NULL && y_r != NULL) {
+            *y_l = no_fire_l;
+            *y_r = no_fire_r;
+        }
+        return SMFC_TR_INVALID;
+    }
+    if (work == NULL || c_lo == NULL || c_hi == NULL || y_l == NULL || y_r == NULL || n == 0 ||
+        n > SMFC_TR_MAX_RULES_Q) { /* the checked path (it refuses these) */
+        return reduce_given(m == SMFC_TR_SORTFREE ? SMFC_TR_EIASC : m, c_lo, c_hi, f_lo, f_hi, n,
+                            order, no_fire_l, no_fire_r, work, y_l, y_r);
+    }
+    /* the exact methods give the same raw value (smfc_tr_q.h): sortfree runs EIASC here */
+    ordered_sides(m == SMFC_TR_SORTFREE ? SMFC_TR_EIASC : m, c_lo, c_hi, f_lo, f_hi, order, n,
+                  work, y_l, y_r);
+    return SMFC_TR_OK;
 }
