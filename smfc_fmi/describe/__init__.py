@@ -79,7 +79,13 @@ from .mf import (
     Triangle,
 )
 from .references import sinusoid
-from .smc import integral_surface, linear_surface, surface_coefficients, switching
+from .smc import (
+    integral_surface,
+    linear_surface,
+    surface_coefficients,
+    switching,
+    time_varying_surface,
+)
 from .vector import Vec, dot, matvec, norm, sum_, vector
 
 __all__ = [
@@ -89,6 +95,7 @@ __all__ = [
     "IT2TriangleWidth",
     "Bell", "Gaussian", "LeftShoulder", "RightShoulder", "Sigmoid", "Trapezoid", "Triangle",
     "linear_surface", "switching", "sinusoid", "integral_surface", "surface_coefficients",
+    "time_varying_surface",
     "parameter_estimates",
     "backward_difference", "fuzzy_boundary_layer", "fuzzy_sign", "fuzzy_sign_ed",
     "incremental_fuzzy_smc", "table_4_4_system", "automaton_smc",
