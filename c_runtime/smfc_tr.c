@@ -722,6 +722,24 @@ static int check_firings(const smfc_real *f_lo, const smfc_real *f_hi, size_t n)
     return check_inputs(NULL, NULL, f_lo, f_hi, n, 0);
 }
 
+static int check_consequents(const smfc_real *c_lo, const smfc_real *c_hi, size_t n)
+{
+    size_t i;
+    smfc_real nf = SMFC_R(0.0);
+    int bad = c_lo == NULL || c_hi == NULL;
+    for (i = 0; !bad && i < n; i++) {
+        nf += (c_lo[i] - c_lo[i]) + (c_hi[i] - c_hi[i]); /* 0, or NaN if one is not finite */
+        bad |= c_lo[i] > c_hi[i];
+    }
+    return bad || !(nf == SMFC_R(0.0)) ? SMFC_TR_INVALID : SMFC_TR_OK;
+}
+
+int smfc_tr_warm_orders_f(const smfc_real *c_lo, const smfc_real *c_hi, size_t n,
+                          unsigned short *order, smfc_tr_slot_f *work)
+{
+    return warm_orders(c_lo, c_hi, n, order, work);
+}
+
 /* validate; on anything but OK write the no_fire values */
 static int begin(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
                  const smfc_real *f_hi, size_t n, smfc_real no_fire_l, smfc_real no_fire_r,

@@ -79,6 +79,16 @@ int smfc_tr_reduce_ordered_f(smfc_tr_method m, const smfc_real *c_lo, const smfc
                              smfc_real no_fire_r, smfc_tr_slot_f *work, smfc_real *y_l,
                              smfc_real *y_r);
 
+/* consequents read at run time (controller states): order[0..2n) as smfc_tr_reduce_ordered_f
+ * takes it, re-sorted by insertion from its contents (the previous step's orders, kept by the
+ * caller; anything but two permutations of 0..n-1 restarts from rule order, so the orders
+ * change the cost, never the result). SMFC_TR_OK, or SMFC_TR_INVALID (order untouched) when a
+ * consequent is not finite, c_lo > c_hi, n is 0 or above 65535, or a pointer is NULL: then
+ * reduce without orders (smfc_tr_reduce_f refuses the same consequents). work:
+ * SMFC_TR_WORK_F(n) slots (scratch). */
+int smfc_tr_warm_orders_f(const smfc_real *c_lo, const smfc_real *c_hi, size_t n,
+                          unsigned short *order, smfc_tr_slot_f *work);
+
 /* the four Wu-Mendel bounds {y_l lower, y_l upper, y_r lower, y_r upper} */
 int smfc_tr_wm_bounds_f(const smfc_real *c_lo, const smfc_real *c_hi, const smfc_real *f_lo,
                         const smfc_real *f_hi, size_t n, smfc_real no_fire_l,

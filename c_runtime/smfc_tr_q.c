@@ -439,6 +439,25 @@ static int check_firings(const smfc_q *f_lo, const smfc_q *f_hi, size_t n)
     return check_inputs(NULL, NULL, f_lo, f_hi, n, 0);
 }
 
+static int check_consequents(const smfc_q *c_lo, const smfc_q *c_hi, size_t n)
+{
+    size_t i;
+    int ok = c_lo != NULL && c_hi != NULL && n <= SMFC_TR_MAX_RULES_Q;
+    int64_t maxabs = 0;
+    for (i = 0; ok && i < n; i++) {
+        const int64_t a = -(int64_t)c_lo[i] > (int64_t)c_hi[i] ? -(int64_t)c_lo[i] : c_hi[i];
+        ok &= c_lo[i] <= c_hi[i];
+        maxabs = a > maxabs ? a : maxabs;
+    }
+    return ok && maxabs * (int64_t)n < ((int64_t)1 << 31) ? SMFC_TR_OK : SMFC_TR_INVALID;
+}
+
+int smfc_tr_warm_orders_q(const smfc_q *c_lo, const smfc_q *c_hi, size_t n,
+                          unsigned short *order, smfc_tr_slot_q *work)
+{
+    return warm_orders(c_lo, c_hi, n, order, work);
+}
+
 int smfc_tr_wm_bounds_q(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
                         const smfc_q *f_hi, size_t n, smfc_q no_fire_l, smfc_q no_fire_r,
                         smfc_q bounds[4])

@@ -72,6 +72,11 @@ int smfc_tr_reduce_ordered_q(smfc_tr_method m, const smfc_q *c_lo, const smfc_q 
                              const unsigned short *order, smfc_q q, smfc_q no_fire_l,
                              smfc_q no_fire_r, smfc_tr_slot_q *work, smfc_q *y_l, smfc_q *y_r);
 
+/* smfc_tr.h: smfc_tr_warm_orders_f for run-time Q consequents (INVALID also when
+ * max|c| n >= 2^31); work: SMFC_TR_WORK_Q(n) slots (scratch) */
+int smfc_tr_warm_orders_q(const smfc_q *c_lo, const smfc_q *c_hi, size_t n,
+                          unsigned short *order, smfc_tr_slot_q *work);
+
 /* the four Wu-Mendel bounds {y_l lower, y_l upper, y_r lower, y_r upper} */
 int smfc_tr_wm_bounds_q(const smfc_q *c_lo, const smfc_q *c_hi, const smfc_q *f_lo,
                         const smfc_q *f_hi, size_t n, smfc_q no_fire_l, smfc_q no_fire_r,

@@ -21,6 +21,8 @@ static void wm_left(const SMFC_TR_VALUE *c, int neg, const SMFC_TR_VALUE *f_lo,
                     SMFC_TR_VALUE *upper);
 /* and the firings' part of the input check: OK, NO_FIRE or INVALID for f_lo, f_hi, n alone */
 static int check_firings(const SMFC_TR_VALUE *f_lo, const SMFC_TR_VALUE *f_hi, size_t n);
+/* and the consequents' part: OK or INVALID for c_lo, c_hi, n alone */
+static int check_consequents(const SMFC_TR_VALUE *c_lo, const SMFC_TR_VALUE *c_hi, size_t n);
 
 /* km, ekm, iasc or eiasc on one sorted end of valid inputs (right: the -c_hi end; EKM starts
  * there from its own k0, (3.36-3.42)) */
@@ -135,6 +137,73 @@ static int reduce_given(smfc_tr_method m, const SMFC_TR_VALUE *c_lo, const SMFC_
         return rc;
     }
     ordered_sides(m, c_lo, c_hi, f_lo, f_hi, order, n, work, y_l, y_r);
+    return SMFC_TR_OK;
+}
+
+/* 1 when order[0..2n) holds two permutations of 0..n-1 (work[0..n).lam: scratch marks) */
+static int orders_valid(const unsigned short *order, size_t n, SMFC_TR_SLOT *work)
+{
+    size_t h, j;
+    for (h = 0; h < 2u; h++) {
+        for (j = 0; j < n; j++) {
+            work[j].lam = 0u;
+        }
+        for (j = 0; j < n; j++) {
+            const size_t r = order[h * n + j];
+            if (r >= n || work[r].lam != 0u) {
+                return 0;
+            }
+            work[r].lam = 1u;
+        }
+    }
+    return 1;
+}
+
+/* ord[0..n) insertion-sorted by ascending (x, rule), x = c[rule] (-c[rule] when neg): the
+ * order the sorts of the including file give, reached from the previous step's order in
+ * about n comparisons when few consequents crossed since */
+static void insert_sorted(const SMFC_TR_VALUE *c, int neg, unsigned short *ord, size_t n)
+{
+    size_t j;
+    for (j = 1; j < n; j++) {
+        const unsigned short r = ord[j];
+        const SMFC_TR_VALUE x = neg ? -c[r] : c[r];
+        size_t k = j;
+        while (k > 0) {
+            const unsigned short p = ord[k - 1u];
+            const SMFC_TR_VALUE xp = neg ? -c[p] : c[p];
+            if (xp < x || (xp == x && p < r)) {
+                break;
+            }
+            ord[k] = p;
+            k--;
+        }
+        ord[k] = r;
+    }
+}
+
+/* smfc_tr_warm_orders_*: the two orders of run-time consequents (controller states) for
+ * smfc_tr_reduce_ordered_*, re-sorted from the previous step's (the instance keeps them):
+ * INVALID (orders untouched) when the consequents fail the reducer's check, so that the
+ * caller reduces without orders and gets the reducer's refusal; orders that are not two
+ * permutations (a restored instance) restart from rule order: the result never depends on
+ * the orders' previous contents, only its cost */
+static int warm_orders(const SMFC_TR_VALUE *c_lo, const SMFC_TR_VALUE *c_hi, size_t n,
+                       unsigned short *order, SMFC_TR_SLOT *work)
+{
+    size_t j;
+    if (order == NULL || work == NULL || n == 0 || n > 65535u ||
+        check_consequents(c_lo, c_hi, n) != SMFC_TR_OK) {
+        return SMFC_TR_INVALID;
+    }
+    if (!orders_valid(order, n, work)) {
+        for (j = 0; j < n; j++) {
+            order[j] = (unsigned short)j;
+            order[n + j] = (unsigned short)j;
+        }
+    }
+    insert_sorted(c_lo, 0, order, n);
+    insert_sorted(c_hi, 1, order + n, n);
     return SMFC_TR_OK;
 }
 

@@ -89,6 +89,10 @@ class FuzzyEval:
     extras: tuple[FuzzyOut, ...]
     arg_stmts: tuple[tuple[Let | Alias, ...], ...] = ()
     comment: str = ""
+    #: run-time consequents (c_lo, c_hi) per rule, computed by ``cons_stmts`` after the
+    #: arguments (empty: the system's constant table)
+    cons: tuple[tuple[Val, Val], ...] = ()
+    cons_stmts: tuple[Let | Alias, ...] = ()
 
     @property
     def wants(self) -> frozenset[str]:
@@ -142,6 +146,7 @@ class StepIR:
                 if isinstance(st, FuzzyEval):
                     for lets in st.arg_stmts:
                         yield from lets
+                    yield from st.cons_stmts
                 yield st
         for o in self.outputs:
             yield from o.stmts
@@ -155,11 +160,15 @@ class StepIR:
                 yield from (e.result for e in st.extras)
 
 
-def fuzzy_interval(fs: FuzzySystem, args: tuple[Val, ...]) -> Interval:
+def fuzzy_interval(fs: FuzzySystem, args: tuple[Val, ...],
+                   cons: tuple[tuple[Val, Val], ...] = ()) -> Interval:
     """Range of a fuzzy system's crisp output (and of y_l, y_r): the hull of its rule outputs
-    (Mamdani: of its output range) and its no_fire value (a weighted average lies between its
-    rule outputs)."""
+    (Mamdani: of its output range; run-time consequents: of their intervals) and its no_fire
+    value (a weighted average lies between its rule outputs)."""
     nf = fs.no_fire
+    if cons:
+        return (min(nf, *(lo.interval[0] for lo, _ in cons)),
+                max(nf, *(hi.interval[1] for _, hi in cons)))
     if fs.output is not None:  # Mamdani: the output range (every defuzzified sample is in it)
         return min(fs.output.range[0], nf), max(fs.output.range[1], nf)
     if fs.it2:
@@ -252,7 +261,10 @@ class _Lowering:
         arg_stmts: list[list[Let | Alias]] = [[] for _ in s.args]
         args = tuple(self.flatten(a, f"t_{cident(s.target)}", None, arg_stmts[j], counter)
                      for j, a in enumerate(s.args))
-        iv = fuzzy_interval(fs, args)
+        cons_stmts: list[Let | Alias] = []
+        cons = tuple(tuple(self.flatten(t, f"t_{cident(s.target)}", None, cons_stmts, counter)
+                           for t in pair) for pair in s.consequents)
+        iv = fuzzy_interval(fs, args, cons)  # type: ignore[arg-type]
         res = Val("sig", s.target, iv)
         self.named[("sig", s.target)] = res
         extras = []
@@ -262,7 +274,8 @@ class _Lowering:
             ev = Val("sig", sig, iv if kind in ("y_l", "y_r") else (0.0, 1.0))
             self.named[("sig", sig)] = ev
             extras.append(FuzzyOut(kind, idx, ev, sig in self.used))
-        ev_stmt = FuzzyEval(res, fs, args, tuple(extras), tuple(tuple(a) for a in arg_stmts))
+        ev_stmt = FuzzyEval(res, fs, args, tuple(extras), tuple(tuple(a) for a in arg_stmts),
+                            cons=cons, cons_stmts=tuple(cons_stmts))  # type: ignore[arg-type]
         return Signal(s.target, (ev_stmt,), s.target in self.used, s.description)
 
 

@@ -23,7 +23,7 @@ import hashlib
 import json
 import math
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, Literal, Union
 
@@ -234,7 +234,12 @@ class ExprStep:
 class FuzzyStep:
     """One evaluation of fuzzy system ``system`` on ``args``: its crisp output goes to
     ``target``, the other outputs asked for (y_l, y_r, h<i>, h_lo<i>, h_hi<i>) to the signals
-    named in ``extra`` (what, signal), sorted by what."""
+    named in ``extra`` (what, signal), sorted by what.
+
+    ``consequents`` (IT2 only; empty: the system's constant table): one pair of trees
+    (c_lo, c_hi) per rule, evaluated every step before the type reduction -- consequents
+    that are controller states or expressions of them (first-order rules), read at run time
+    (describe/fuzzy_adaptive.py). Omitted from the JSON when empty."""
 
     target: str
     system: str
@@ -243,6 +248,7 @@ class FuzzyStep:
     description: str = ""
     hidden: bool = False
     kind: Literal["fuzzy"] = "fuzzy"
+    consequents: tuple[tuple[Tree, Tree], ...] = field(default=(), metadata={"omit_empty": True})
 
 
 Step = Union[ExprStep, FuzzyStep]  # noqa: UP007
@@ -341,7 +347,8 @@ class Plan:
         """Every expression tree the step evaluates, in step order."""
         out: list[Tree] = []
         for s in self.steps:
-            out += list(s.args) if isinstance(s, FuzzyStep) else [s.expr]
+            out += [*s.args, *(t for pair in s.consequents for t in pair)] \
+                if isinstance(s, FuzzyStep) else [s.expr]
         return out + [o.expr for o in self.outputs] + [u.rate for u in self.updates]
 
     def uses(self, kind: str) -> set[str]:
@@ -370,7 +377,8 @@ class Plan:
 
 def _plain(x: Any) -> Any:
     if dataclasses.is_dataclass(x) and not isinstance(x, type):
-        return {f.name: _plain(getattr(x, f.name)) for f in dataclasses.fields(x)}
+        return {f.name: _plain(getattr(x, f.name)) for f in dataclasses.fields(x)
+                if not (f.metadata.get("omit_empty") and not getattr(x, f.name))}
     if isinstance(x, (tuple, list)):
         return [_plain(v) for v in x]
     if isinstance(x, float):
@@ -408,7 +416,8 @@ def _step(s: Mapping[str, Any]) -> Step:
         return ExprStep(s["target"], _tuples(s["expr"]), s.get("description", ""))
     if s["kind"] == "fuzzy":
         return FuzzyStep(s["target"], s["system"], _tuples(s["args"]), _tuples(s.get("extra", [])),
-                         s.get("description", ""), bool(s.get("hidden", False)))
+                         s.get("description", ""), bool(s.get("hidden", False)),
+                         consequents=_tuples(s.get("consequents", [])))
     raise DescriptionError(f"step[{s.get('target')}].kind", s["kind"], "must be expr or fuzzy")
 
 
@@ -434,6 +443,22 @@ def _check_tree(t: Tree, where: str, known: Mapping[str, set[str]]) -> None:
                                          0 <= a[1] <= catalog.POWI_MAX):
                     raise DescriptionError(f"{where}.{k}", a, "the exponent must be an integer "
                                            f"literal in [0, {catalog.POWI_MAX}]")
+
+
+def _check_consequents(s: FuzzyStep, fs: FuzzySystem, where: str,
+                       known: Mapping[str, set[str]]) -> None:
+    """Run-time consequents of an IT2 evaluation: one pair of trees per rule."""
+    if not s.consequents:
+        return
+    if fs.type != "it2":
+        raise DescriptionError(f"{where}.consequents", fs.type,
+                               "run-time consequents need an interval type-2 TSK system")
+    if len(s.consequents) != fs.n_rules or any(len(p) != 2 for p in s.consequents):
+        raise DescriptionError(f"{where}.consequents", len(s.consequents),
+                               f"one pair (c_lo, c_hi) per rule ({fs.n_rules})")
+    for pair in s.consequents:
+        for t in pair:
+            _check_tree(t, f"{where}.consequents", known)
 
 
 def _validate_variable(fs: FuzzySystem, inp: FuzzyInput, w0: str) -> None:
@@ -607,6 +632,7 @@ def _validate(p: Plan) -> None:
                                        f"{sys_.name} takes {len(sys_.inputs)}")
             for a in s.args:
                 _check_tree(a, where, known)
+            _check_consequents(s, sys_, where, known)
             for what, sig in s.extra:
                 catalog.check_fuzzy_output(f"{where}.extra", what, sys_.type, sys_.n_rules)
                 known["sig"].add(sig)

@@ -139,6 +139,11 @@ class Printer(ABC):
         into the system's input format) and the C values of the arguments."""
 
     @abstractmethod
+    def consequents(self, st: FuzzyEval) -> list[tuple[str, str]]:
+        """C values (c_lo, c_hi) per rule of an evaluation's run-time consequents, in the
+        system's consequent format (their statements are part of :meth:`fuzzy_args`)."""
+
+    @abstractmethod
     def output(self, o: OutputIR) -> tuple[list[Line], str, str]:
         """(statements, C value, format note) of one output."""
 
@@ -194,6 +199,9 @@ class Backend(ABC):
     fixed: bool = False
     #: the c_runtime/ files of a controller without fuzzy systems
     base_runtime: tuple[str, ...] = COMMON_RUNTIME
+    #: the reducers whose C takes consequent orders (smfc_tr_reduce_ordered_*): with run-time
+    #: consequents the instance keeps them, re-sorted by insertion every step
+    ordered_reducers: frozenset[str] = catalog.SORTING_REDUCERS
     #: evaluation order of independent operands in the step IR (smfc_fmi.ir.ORDERS): no value
     #: depends on it, only the compiled code's size and speed
     ir_order: str = "source"

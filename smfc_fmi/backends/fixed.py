@@ -314,9 +314,11 @@ def fuzzy_system(fs: FuzzySystem, arg_ranges: list[tuple[float, float]] | None =
             "tsk_frac": cols, "tsk_lim": lim, "no_fire": q_raw(nf, fy)}
 
 
-def it2_system(fs: FuzzySystem) -> dict[str, Any]:
+def it2_system(fs: FuzzySystem, runtime: tuple[float, float] | None = None) -> dict[str, Any]:
     """Formats and integer tables of one interval type-2 system: Q2.30 grades and firings,
-    consequents in the finest format with max|c| n < 2^31 (exact reducer sums)."""
+    consequents in the finest format with max|c| n < 2^31 (exact reducer sums). ``runtime``:
+    the hull of the consequents its evaluations read at run time (from the step IR's
+    intervals: the states' bounds), which the format covers too."""
     where = f"fuzzy_system[{fs.name}]"
     if not fs.it2:
         raise DescriptionError(f"{where}.type", fs.type, "not an IT2 system")
@@ -324,7 +326,7 @@ def it2_system(fs: FuzzySystem) -> dict[str, Any]:
     c_lo = list(fs.c_lo)
     c_hi = list(fs.c_hi)
     nf = fs.no_fire
-    lo, hi = min(c_lo + c_hi + [nf]), max(c_lo + c_hi + [nf])
+    lo, hi = min(c_lo + c_hi + [nf, *(runtime or ())]), max(c_lo + c_hi + [nf, *(runtime or ())])
     fy = _reducer_frac(lo, hi, len(c_lo), where)
     return {"inputs": inputs, "frac": fy, "lo": lo, "hi": hi,
             "c_lo": [q_raw(c, fy) for c in c_lo], "c_hi": [q_raw(c, fy) for c in c_hi],
@@ -365,11 +367,21 @@ def mamdani_system(fs: FuzzySystem) -> dict[str, Any]:
             "agg_shift": (fs.n_rules - 1).bit_length() if fs.aggregation == "sum" else 0}
 
 
-def system_tables(fs: FuzzySystem) -> dict[str, Any]:
-    """Formats and integer tables of one fuzzy system of the plan."""
+def system_tables(fs: FuzzySystem, runtime: tuple[float, float] | None = None) -> dict[str, Any]:
+    """Formats and integer tables of one fuzzy system of the plan (``runtime``: it2_system)."""
     if fs.mamdani:
         return mamdani_system(fs)
-    return it2_system(fs) if fs.it2 else fuzzy_system(fs)
+    return it2_system(fs, runtime) if fs.it2 else fuzzy_system(fs)
+
+
+def runtime_hulls(ir: StepIR) -> dict[str, tuple[float, float]]:
+    """Per system, the hull of the intervals of the evaluations with run-time consequents."""
+    out: dict[str, tuple[float, float]] = {}
+    for st in ir.statements():
+        if isinstance(st, FuzzyEval) and st.cons:
+            lo, hi = out.get(st.system.name, st.result.interval)
+            out[st.system.name] = (min(lo, st.result.interval[0]), max(hi, st.result.interval[1]))
+    return out
 
 
 #: the C function of every fixed-point operation (c_runtime/smfc_fix.h)
@@ -402,7 +414,9 @@ class FixedPrinter(Printer):
                 v = QVal(c_name(Val(kind, q.name, (q.min, q.max))), f, clo, chi)
                 self.vals[(kind, q.name)] = v
                 self.members[kind][q.name] = v
-        self.systems = {fs.name: system_tables(fs) for fs in plan.fuzzy_systems}
+        hulls = runtime_hulls(ir)
+        self.systems = {fs.name: system_tables(fs, hulls.get(fs.name)) for fs in plan.fuzzy_systems}
+        self._cons: dict[int, list[tuple[str, str]]] = {}
         self.lines: dict[int, list[Line]] = {}
         self.signal_formats: dict[str, dict[str, Any]] = {}
         self.out_code: dict[str, tuple[list[Line], str, str]] = {}
@@ -605,6 +619,23 @@ class FixedPrinter(Printer):
             lines += self._emit(t, q, f"argument {j} in the input format of {st.system.name}")
             codes.append(c_name(t))
         self._args[id(st)] = codes
+        for let in st.cons_stmts:
+            lines += self._stmt(let)
+        cons: list[tuple[str, str]] = []
+        for i, pair in enumerate(st.cons):  # each consequent in the system's output format
+            pc = []
+            for end, v in zip("lh", pair):
+                cv = self.get(v)
+                if cv.frac == sq["frac"]:
+                    pc.append(cv.code)
+                    continue
+                t = Val("tmp", f"t_{st.result.name}_c{i}{end}", v.interval)
+                q = QVal(self.cvt(cv, sq["frac"]), sq["frac"], *_clamp_iv(cv.lo, cv.hi, sq["frac"]))
+                lines += self._emit(t, q, f"consequent c_{'lo' if end == 'l' else 'hi'}[{i}] "
+                                    f"in the output format of {st.system.name}")
+                pc.append(c_name(t))
+            cons.append((pc[0], pc[1]))
+        self._cons[id(st)] = cons
         out = QVal("", sq["frac"], sq["lo"], sq["hi"])
         self._define(st.result, out)
         for e in st.extras:
@@ -623,6 +654,9 @@ class FixedPrinter(Printer):
 
     def fuzzy_args(self, st: FuzzyEval) -> tuple[list[Line], list[str]]:
         return self.lines[id(st)], self._args[id(st)]
+
+    def consequents(self, st: FuzzyEval) -> list[tuple[str, str]]:
+        return self._cons[id(st)]
 
     def extra_note(self, st: FuzzyEval, kind: str) -> str:
         sq = self.systems[st.system.name]
@@ -750,6 +784,7 @@ class FixedBackend(Backend):
     #: inlined integer operations around a few calls: the heavier operand first keeps fewer
     #: values live across the calls (measured on the LPC1768 build: fewer cycles)
     ir_order = "heavy_first"
+    ordered_reducers = catalog.FIXED_EXACT_REDUCERS
 
     def __init__(self, name: str = "q16.16") -> None:
         self.name = name

@@ -62,8 +62,11 @@ class FloatPrinter(Printer):
         return [Line(f"{self._decl(st.result)} = {self.value(st.source)};", st.comment)]
 
     def fuzzy_args(self, st: FuzzyEval) -> tuple[list[Line], list[str]]:
-        lines = [ln for lets in st.arg_stmts for let in lets for ln in self.statement(let)]
-        return lines, [self.value(a) for a in st.args]
+        lets = [let for stmts in (*st.arg_stmts, st.cons_stmts) for let in stmts]
+        return [ln for let in lets for ln in self.statement(let)], [self.value(a) for a in st.args]
+
+    def consequents(self, st: FuzzyEval) -> list[tuple[str, str]]:
+        return [(self.value(lo), self.value(hi)) for lo, hi in st.cons]
 
     def output(self, o: OutputIR) -> tuple[list[Line], str, str]:
         lines = [ln for st in o.stmts for ln in self.statement(st)]

@@ -103,9 +103,32 @@ def _how(fs: FuzzySystem) -> str:
     return "y = sum(f c) / sum(f) (3.20)"
 
 
-def _system(printer: Printer, plan: Plan, fs: FuzzySystem) -> dict[str, Any]:
+def runtime_systems(ir: StepIR) -> set[str]:
+    """The systems some evaluation of which reads its consequents at run time."""
+    return {st.system.name for st in ir.statements() if isinstance(st, FuzzyEval) and st.cons}
+
+
+def orders(ir: StepIR, backend: Backend) -> dict[int, dict[str, Any]]:
+    """The consequent orders the instance keeps (by evaluation): one per evaluation with
+    run-time consequents whose reducer takes orders in this numeric (smfc_tr_warm_orders)."""
+    out = {}
+    for st in ir.statements():
+        if not isinstance(st, FuzzyEval) or not st.cons:
+            continue
+        fs = st.system
+        if fs.reducer in backend.ordered_reducers and not fs.extended_rules:
+            name = f"order_{cident(st.result.name)}"
+            out[id(st)] = {"name": name, "n": fs.n_rules, "comment": comment(
+                f"{fs.name} at {st.result.name}: the rules by ascending c_lo, then by ascending "
+                f"-c_hi ({fs.reducer}), re-sorted from here every step")}
+    return out
+
+
+def _system(printer: Printer, plan: Plan, fs: FuzzySystem, runtime: bool) -> dict[str, Any]:
     _check_limits(fs)
     ctx = printer.system(fs)
+    if runtime:  # its consequents are read in the step: nothing decided from the table
+        ctx["cons_order"] = None
     kind = {"it2": "interval type-2 system", "mamdani": "Mamdani system",
             "it2_mamdani": "interval type-2 Mamdani system"}.get(fs.type, "fuzzy system")
     ctx.update(
@@ -121,13 +144,14 @@ def _system(printer: Printer, plan: Plan, fs: FuzzySystem) -> dict[str, Any]:
         defuzz=catalog.DEFUZZ[fs.defuzz if fs.type == "mamdani" else "centroid"].enum,
         reducer=catalog.REDUCERS[fs.reducer if fs.it2 else "km"].enum,
         n_grades=sum(len(i.mfs) for i in fs.inputs), tnorm_name=fs.tnorm,
-        straight=straight(fs, f"{plan.name}_{fs.name}", printer.backend),
+        straight=None if runtime else straight(fs, f"{plan.name}_{fs.name}", printer.backend),
         title=comment(f"{kind} {fs.name}: {len(fs.inputs)} input(s), {fs.n_rules} rule(s), "
                       f"t-norm {fs.tnorm}, {_how(fs)}{ctx['note']}"))
     return ctx
 
 
-def _signal(printer: Printer, systems: dict[str, dict[str, Any]], sig: Any) -> dict[str, Any]:
+def _signal(printer: Printer, systems: dict[str, dict[str, Any]], sig: Any,
+            kept: dict[int, dict[str, Any]]) -> dict[str, Any]:
     lines: list[Line] = []
     out: dict[str, Any] = {"name": cident(sig.name), "used": sig.used, "sys": None}
     desc = sig.description
@@ -140,8 +164,10 @@ def _signal(printer: Printer, systems: dict[str, dict[str, Any]], sig: Any) -> d
             what = desc or "hidden fuzzy call"
             text = f"{sig.name}: {what}; {'interval type-2 ' if fs.it2 else ''}fuzzy system " \
                    f"{fs.name}, {_how(fs)}"
+            order = kept.get(id(st))
             out.update(sys=systems[fs.name], args=args, wants=st.wants,
-                       firings="h" in st.wants,
+                       firings="h" in st.wants, cons=printer.consequents(st),
+                       order=None if order is None else order["name"],
                        extras=[{"sig": e.result.name, "kind": e.kind, "index": e.index,
                                 "used": e.used, "note": printer.extra_note(st, e.kind)}
                                for e in st.extras])
@@ -172,8 +198,10 @@ def context(plan: Plan, backend: Backend) -> dict[str, Any]:
     catalog.check_identifier("controller.name", plan.name)
     ir = backend.lower(plan)
     p = backend.printer(ir)
-    systems = {fs.name: _system(p, plan, fs) for fs in plan.fuzzy_systems}
-    signals = [_signal(p, systems, s) for s in ir.signals]
+    runtime = runtime_systems(ir)
+    systems = {fs.name: _system(p, plan, fs, fs.name in runtime) for fs in plan.fuzzy_systems}
+    kept = orders(ir, backend)
+    signals = [_signal(p, systems, s, kept) for s in ir.signals]
     outputs = []
     for o in ir.outputs:
         lines, code, note = p.output(o)
@@ -188,7 +216,7 @@ def context(plan: Plan, backend: Backend) -> dict[str, Any]:
         "description": comment(plan.description), "T_repr": repr(float(plan.sample_time)),
         "inputs": [{**p.member(q, "in"), "start": repr(q.value)} for q in plan.inputs],
         "params": [p.member(q, "param") for q in plan.parameters],
-        "states": [p.member(q, "state") for q in plan.states],
+        "states": [p.member(q, "state") for q in plan.states], "orders": list(kept.values()),
         "outputs": outputs, "signals": signals, "systems": list(systems.values()),
         "updates": _updates(p, ir), "commits": [p.commit(c) for c in ir.commits],
         "nonfinite": p.nonfinite([o.name for o in plan.outputs]),  # (statements, condition)
@@ -250,7 +278,9 @@ def render_cdef(plan: Plan, numeric: str | Backend) -> str:
         qs = struct_members([{"name": q.name, "comment": ""} for q in getattr(plan, key)])
         members = [f"{t} {q['name']};" for q in qs] or [f"{t} unused_;"]
         lines.append(f"typedef struct {{ {' '.join(members)} }} {n}_{tag}_t;")
-    lines += [f"typedef struct {{ {n}_params_t p; {n}_states_t x; }} {n}_t;",
+    kept = "".join(f" unsigned short {o['name']}[{2 * o['n']}];"
+                   for o in orders(b.lower(plan), b).values())
+    lines += [f"typedef struct {{ {n}_params_t p; {n}_states_t x;{kept} }} {n}_t;",
               f"void {n}_init({n}_t *self);", f"void {n}_reset({n}_t *self);",
               f"unsigned {n}_step({n}_t *self, const {n}_inputs_t *in, {n}_outputs_t *out);",
               f"unsigned {n}_step_v({n}_t *self, const {t} *in, {t} *out);",

@@ -49,6 +49,7 @@ from .fuzzy_blocks import (
     incremental_fuzzy_smc,
     table_4_4_system,
 )
+from .fuzzy_adaptive import FirstOrder
 from .mf import (
     Bell,
     Gaussian,
@@ -80,5 +81,5 @@ __all__ = [
     "abs_", "clip", "cos", "exp", "maximum", "minimum", "sat", "sign", "sin", "sqrt", "tanh",
     "atan2", "eq", "floor", "ge", "gt", "le", "log", "lt", "ne", "pow", "power", "quantise",
     "round_", "spow", "where",
-    "Vec", "dot", "matvec", "norm", "sum_", "vector",
+    "Vec", "dot", "matvec", "norm", "sum_", "vector", "FirstOrder",
 ]

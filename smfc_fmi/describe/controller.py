@@ -249,7 +249,7 @@ class Controller:
             if known is not None and known is not fs:
                 raise DescriptionError(field, fs.name, "two different fuzzy systems share this name")
             self.fuzzy_systems[fs.name] = fs
-            args = e.args
+            args = e.operands
         else:
             args = getattr(e, "args", ())
         for a in args:

@@ -238,7 +238,7 @@ def _collect(t: tuple, out: set[tuple[str, str]]) -> None:
         out.add(("unlowerable", t[1]))
     elif kind == "fuzzy":
         out.add(("fuzzy", t[1]))
-        for a in t[2]:
+        for a in (*t[2], *(e for pair in (t[4] if len(t) > 4 else ()) for e in pair)):
             _collect(a, out)
     elif kind != "num":
         for a in t[1:]:
@@ -289,9 +289,19 @@ class FuzzyCall(Expr):
     system: Any  # FuzzySystem or IT2FuzzySystem (describe.fuzzy imports this module)
     args: tuple[Expr, ...]
     what: str = "y"
+    #: consequents read at run time (c_lo, c_hi) per rule (IT2; describe.fuzzy_adaptive)
+    consequents: tuple[tuple[Expr, Expr], ...] = ()
+
+    @property
+    def operands(self) -> tuple[Expr, ...]:
+        """The arguments, then the run-time consequents."""
+        return (*self.args, *(e for pair in self.consequents for e in pair))
 
     def tree(self) -> tuple:
-        return ("fuzzy", self.system.name, tuple(a.tree() for a in self.args), self.what)
+        t = ("fuzzy", self.system.name, tuple(a.tree() for a in self.args), self.what)
+        if self.consequents:
+            return (*t, tuple(tuple(e.tree() for e in pair) for pair in self.consequents))
+        return t
 
 
 @dataclass(frozen=True, eq=False)
@@ -316,7 +326,7 @@ def find_unlowerable(e: Expr) -> Unlowerable | None:
     """The first operation in ``e`` the DSL cannot lower, if any."""
     if isinstance(e, Unlowerable):
         return e
-    for a in getattr(e, "args", ()):
+    for a in e.operands if isinstance(e, FuzzyCall) else getattr(e, "args", ()):
         bad = find_unlowerable(a)
         if bad is not None:
             return bad

@@ -275,8 +275,8 @@ class FuzzySystem:
     def _adaptive(self, args: tuple[ExprLike, ...], consequents: object) -> Expr:
         """sum_i w_i h_i with w a vector state (3.20 with state consequents)."""
         adaptive.check_no_fire(self.name, float(self.no_fire))
-        w = adaptive.state_vector(f"fuzzy_system[{self.name}](consequents=...)", consequents,
-                                  len(self.rules))
+        xs = self._call("y", args).args
+        w = adaptive.rule_outputs(self.name, consequents, len(self.rules), xs)
         return adaptive.weighted(w, self.firings(*args))
 
     def firing(self, i: int, *args: ExprLike) -> FuzzyCall:
@@ -394,11 +394,20 @@ class IT2FuzzySystem(FuzzySystem):
         x = finite(fieldname, v)
         return (x, x)
 
-    def interval_left(self, *args: ExprLike) -> FuzzyCall:
-        return self._call("y_l", args)
+    def interval_left(self, *args: ExprLike, consequents: object = None) -> Expr:
+        """y_l (with ``consequents``: those read in the step, a reducer other than bmm)."""
+        return self._ends("y_l", args, consequents)
 
-    def interval_right(self, *args: ExprLike) -> FuzzyCall:
-        return self._call("y_r", args)
+    def interval_right(self, *args: ExprLike, consequents: object = None) -> Expr:
+        return self._ends("y_r", args, consequents)
+
+    def _ends(self, what: str, args: tuple[ExprLike, ...], consequents: object) -> Expr:
+        if consequents is None:
+            return self._call(what, args)
+        if self.reducer in adaptive.LINEAR_REDUCERS:
+            raise DescriptionError(f"fuzzy_system[{self.name}].{what}", self.reducer,
+                                   "with bmm state consequents y_l = y_r = y: call the system")
+        return self._adaptive(args, consequents, what)
 
     def firing(self, i: int, *args: ExprLike) -> FuzzyCall:
         raise DescriptionError(f"fuzzy_system[{self.name}].firing", i,
@@ -428,11 +437,18 @@ class IT2FuzzySystem(FuzzySystem):
         """zeta_i = q h_lo_i + (1 - q) h_hi_i of 6.204 (h_hi_i when every f_lo is 0)."""
         return adaptive.zeta(self.firings_lo(*args), self.firings_hi(*args), float(self.q))
 
-    def _adaptive(self, args: tuple[ExprLike, ...], consequents: object) -> Expr:
-        """u = sum_i theta_i zeta_i (6.204) with theta a vector state (or a pair of them)."""
+    def _adaptive(self, args: tuple[ExprLike, ...], consequents: object, what: str = "y") -> Expr:
+        """bmm: u = sum_i theta_i zeta_i (6.204) with theta the state consequents (the
+        midpoints of a pair); any other reducer: the evaluation reads the consequents in the
+        step (describe.fuzzy_adaptive)."""
+        call = self._call(what, args)
+        if self.reducer not in adaptive.LINEAR_REDUCERS:
+            lo, hi = adaptive.it2_ends(self.name, consequents, len(self.rules), call.args)
+            return FuzzyCall(self, call.args, what, tuple(zip(lo, hi)))
         adaptive.check_no_fire(self.name, float(self.no_fire))
-        theta = adaptive.it2_consequents(self.name, self.reducer, consequents, len(self.rules))
-        return adaptive.weighted(theta, self.zeta(*args))
+        theta = adaptive.it2_consequents(self.name, consequents, len(self.rules), call.args)
+        y = adaptive.weighted(theta, self.zeta(*args))
+        return y
 
     def lower(self) -> plan.FuzzySystem:
         cons = [self._planned(f"rules[{k}].then", r.then) for k, r in enumerate(self.rules)]
@@ -563,11 +579,20 @@ class IT2MamdaniSystem(MamdaniSystem):
                                    "a Mamdani output needs a membership function")
         return v
 
-    def interval_left(self, *args: ExprLike) -> FuzzyCall:
-        return self._call("y_l", args)
+    def interval_left(self, *args: ExprLike, consequents: object = None) -> Expr:
+        """y_l (with ``consequents``: those read in the step, a reducer other than bmm)."""
+        return self._ends("y_l", args, consequents)
 
-    def interval_right(self, *args: ExprLike) -> FuzzyCall:
-        return self._call("y_r", args)
+    def interval_right(self, *args: ExprLike, consequents: object = None) -> Expr:
+        return self._ends("y_r", args, consequents)
+
+    def _ends(self, what: str, args: tuple[ExprLike, ...], consequents: object) -> Expr:
+        if consequents is None:
+            return self._call(what, args)
+        if self.reducer in adaptive.LINEAR_REDUCERS:
+            raise DescriptionError(f"fuzzy_system[{self.name}].{what}", self.reducer,
+                                   "with bmm state consequents y_l = y_r = y: call the system")
+        return self._adaptive(args, consequents, what)
 
     def lower(self) -> plan.FuzzySystem:
         return plan.FuzzySystem(type="it2_mamdani", reducer=self.reducer, q=float(self.q),

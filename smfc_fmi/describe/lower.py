@@ -60,12 +60,13 @@ def _steps(c: Description) -> tuple[P.Step, ...]:
         if name is not None and "[" in name:
             name = None  # an element w[i] is not a fuzzy-step name: it copies the value below
         args = tuple(walk(a, owner).tree() for a in e.args)
-        key = (e.system.name, json.dumps(args))
+        cons = tuple(tuple(walk(c, owner).tree() for c in pair) for pair in e.consequents)
+        key = (e.system.name, json.dumps([args, cons]) if cons else json.dumps(args))
         step = groups.get(key)
         if step is None:
             target = (name if name is not None and e.what == "y"
                       else f"{cident(owner)}_fz{len(groups) + 1}")
-            step = {"target": target, "system": e.system.name,
+            step = {"target": target, "system": e.system.name, "consequents": cons,
                     "args": args, "extra": {}, "description": desc, "hidden": target != name}
             groups[key] = step
             steps.append(step)
@@ -91,7 +92,8 @@ def _steps(c: Description) -> tuple[P.Step, ...]:
             steps.append(P.ExprStep(name, walk(expr, name).tree(), desc))
     return tuple(s if isinstance(s, P.ExprStep) else
                  P.FuzzyStep(s["target"], s["system"], s["args"], tuple(sorted(s["extra"].items())),
-                             s["description"], s["hidden"]) for s in steps)
+                             s["description"], s["hidden"], consequents=s["consequents"])
+                 for s in steps)
 
 
 def _quantities(qs: Sequence[P.Quantity], vr: Iterator[int]) -> tuple[P.Quantity, ...]:

@@ -129,17 +129,25 @@ class IT2System:
         lo, hi = _grades(self.mfs, xs)
         return _fire(self.spec, lo, hi), _fire(self.spec, hi, lo)
 
-    def __call__(self, xs: Sequence[float]) -> tuple[float, bool]:
-        y, nf, _ = self.full(xs)
+    def __call__(self, xs: Sequence[float],
+                 cons: tuple[list[float], list[float]] | None = None) -> tuple[float, bool]:
+        y, nf, _ = self.full(xs, cons)
         return y, nf
 
-    def full(self, xs: Sequence[float]) -> tuple[float, bool, dict[str, float]]:
+    def full(self, xs: Sequence[float], cons: tuple[list[float], list[float]] | None = None
+             ) -> tuple[float, bool, dict[str, float]]:
         """y, no_fire flag and the extras y_l, y_r, h_lo<i>, h_hi<i>. When no upper firing is
-        > 0 (or a firing is not finite) y_l = y_r = no_fire and the flag is set."""
+        > 0 (or a firing is not finite) y_l = y_r = no_fire and the flag is set. ``cons``:
+        consequents read at run time (c_lo, c_hi), reduced from scratch; when one is not
+        finite or c_lo > c_hi the reducer refuses them: the no_fire result, as in C."""
         f_lo, f_hi = self.firings(xs)
+        c_lo, c_hi = (self.c_lo, self.c_hi) if cons is None else cons
         fired = all(math.isfinite(v) for v in f_lo + f_hi) and any(v > 0.0 for v in f_hi)
+        if cons is not None:
+            fired = fired and all(math.isfinite(a) and math.isfinite(b) and a <= b
+                                  for a, b in zip(c_lo, c_hi))
         if fired:
-            y_l, y_r = reduce_interval(self.reducer, self.c_lo, self.c_hi, f_lo, f_hi, self.q)
+            y_l, y_r = reduce_interval(self.reducer, c_lo, c_hi, f_lo, f_hi, self.q)
         else:
             y_l = y_r = self.no_fire
         extra = {"y_l": y_l, "y_r": y_r}

@@ -52,12 +52,15 @@ def py_source(plan: Plan) -> str:
         if isinstance(s, ExprStep):
             L.append(f"    v_{cident(s.target)} = {py_expr(s.expr)}")
         else:
-            args = ", ".join(py_expr(a) for a in s.args)
+            args = f"({', '.join(py_expr(a) for a in s.args)},)"
+            if s.consequents:  # run-time consequents: the lists (c_lo, c_hi) read this step
+                args += ", (" + ", ".join(f"[{', '.join(py_expr(p[k]) for p in s.consequents)}]"
+                                          for k in (0, 1)) + ")"
             if s.extra:
-                L.append(f"    v_{s.target}, nf, ex = _fs[{s.system!r}].full(({args},))")
+                L.append(f"    v_{s.target}, nf, ex = _fs[{s.system!r}].full({args})")
                 L += [f"    v_{sig} = ex[{what!r}]" for what, sig in s.extra]
             else:
-                L.append(f"    v_{s.target}, nf = _fs[{s.system!r}](({args},))")
+                L.append(f"    v_{s.target}, nf = _fs[{s.system!r}]({args})")
             L.append(f"    if nf: flags |= {FLAG_NO_FIRE}")
     outs = ", ".join(py_expr(o.expr) for o in plan.outputs)
     L.append(f"    out = ({outs},)")
