@@ -129,8 +129,10 @@ def test_misuse_raises_description_errors() -> None:
         (lambda: t2.firings(e, de), "firings_lo, firings_hi and zeta"),
         (lambda: t2(e, de, consequents=(w9, w8)), "expected (9,)"),
         (lambda: t2(e, de, consequents=(w9,)), "a pair (lo, hi)"),
-        (lambda: sf.IT2FuzzySystem("k", t2.inputs, t2.rules, reducer="km")(e, de, consequents=w9),
-         "other reducers with state consequents are not yet supported"),
+        (lambda: sf.IT2FuzzySystem("k", t2.inputs, t2.rules, reducer="km")(
+            e, de, consequents=sf.FirstOrder(w9, w9)), "one slope vector per input (2)"),
+        (lambda: t1(e, de, consequents=sf.FirstOrder(p9, w9, w9)), "must be controller states"),
+        (lambda: t2.interval_left(e, de, consequents=w9), "y_l = y_r = y"),
         (lambda: sf.FuzzySystem("k", t1.inputs, t1.rules, no_fire=1.0)(e, de, consequents=w9),
          "must be 0 with state consequents"),
         (lambda: sf.Gaussian(m, 0.4), "antecedent adaptation"),

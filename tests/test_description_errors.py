@@ -596,8 +596,15 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("adapt_open_rule", _c(lambda c, x: t1(rules=[sf.Rule(("A",), None)])(x)),
          r"^fuzzy_system\[f\]\.rules\[0\]\.then$"),
         ("adapt_it2_firings", _c(lambda c, x: it2().firings(x)), r"^fuzzy_system\[g\]\.firings$"),
-        ("adapt_it2_reducer", _c(lambda c, x: it2()(x, consequents=c.state("w", 0.0, (-1, 1), shape=(1,)))),
-         r"^fuzzy_system\[g\]\.reducer$"),
+        ("adapt_first_order_slopes", _c(lambda c, x: it2()(x, consequents=sf.FirstOrder(
+            c.state("w", 0.0, (-1, 1), shape=(1,))))),
+         r"^fuzzy_system\[g\]\(consequents=FirstOrder\(\.\.\.\)\)$"),
+        ("adapt_bmm_ends", _c(lambda c, x: it2(reducer="bmm").interval_left(
+            x, consequents=c.state("w", 0.0, (-1, 1), shape=(1,)))), r"^fuzzy_system\[g\]\.y_l$"),
+        ("plan_runtime_cons_type", PD(_set("steps/1/consequents", [[["num", 0.0], ["num", 0.0]]])),
+         r"^step\[y\]\.consequents$"),
+        ("plan_runtime_cons_count", PD(_set("steps/2/consequents", [[["num", 0.0]]])),
+         r"^step\[w\]\.consequents$"),
         ("adapt_it2_pair", _c(lambda c, x: it2(reducer="bmm")(x, consequents=(c.state("w", 0.0, (-1, 1)),))),
          r"^fuzzy_system\[g\]\(consequents=\.\.\.\)$"),
         ("adapt_mf_state", _c(lambda c, x: sf.Gaussian(c.state("m", 0.0, (-1, 1)), 0.5)),

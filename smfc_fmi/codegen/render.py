@@ -64,7 +64,7 @@ def _check_limits(fs: FuzzySystem) -> None:
                                    "input (SMFC_MAX_MFS_PER_INPUT in c_runtime/smfc_runtime.h)")
 
 
-def _rule_text(fs: FuzzySystem, r: int) -> str:
+def _rule_text(fs: FuzzySystem, r: int, runtime: bool = False) -> str:
     terms = [f"{fs.inputs[j].name} is {fs.inputs[j].labels[i]}" if i >= 0 else
              f"{fs.inputs[j].name} is not {fs.inputs[j].labels[-2 - i]}"
              for j, i in enumerate(fs.antecedents[r]) if i != -1]
@@ -75,6 +75,8 @@ def _rule_text(fs: FuzzySystem, r: int) -> str:
         out = fs.output
         assert out is not None
         then = f"{out.name} is {out.labels[fs.consequents[r]]}"
+    elif runtime:
+        then = f"y in [c_lo[{r}], c_hi[{r}]] (read in the step)"
     elif fs.it2:
         then = f"y in [{fs.c_lo[r]!r}, {fs.c_hi[r]!r}]"
     elif fs.order:
@@ -133,7 +135,7 @@ def _system(printer: Printer, plan: Plan, fs: FuzzySystem, runtime: bool) -> dic
             "it2_mamdani": "interval type-2 Mamdani system"}.get(fs.type, "fuzzy system")
     ctx.update(
         name=fs.name, c=f"{plan.name}_{fs.name}", it2=fs.it2,
-        rules=[{"ante": ", ".join(str(i) for i in a), "text": _rule_text(fs, r)}
+        rules=[{"ante": ", ".join(str(i) for i in a), "text": _rule_text(fs, r, runtime)}
                for r, a in enumerate(fs.antecedents)],
         tnorm=catalog.TNORMS[fs.tnorm].enum, snorm=catalog.SNORMS[fs.snorm].enum,
         mamdani=fs.mamdani, rule_ext=fs.extended_rules or fs.mamdani,

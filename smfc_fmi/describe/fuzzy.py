@@ -579,20 +579,11 @@ class IT2MamdaniSystem(MamdaniSystem):
                                    "a Mamdani output needs a membership function")
         return v
 
-    def interval_left(self, *args: ExprLike, consequents: object = None) -> Expr:
-        """y_l (with ``consequents``: those read in the step, a reducer other than bmm)."""
-        return self._ends("y_l", args, consequents)
+    def interval_left(self, *args: ExprLike) -> FuzzyCall:
+        return self._call("y_l", args)
 
-    def interval_right(self, *args: ExprLike, consequents: object = None) -> Expr:
-        return self._ends("y_r", args, consequents)
-
-    def _ends(self, what: str, args: tuple[ExprLike, ...], consequents: object) -> Expr:
-        if consequents is None:
-            return self._call(what, args)
-        if self.reducer in adaptive.LINEAR_REDUCERS:
-            raise DescriptionError(f"fuzzy_system[{self.name}].{what}", self.reducer,
-                                   "with bmm state consequents y_l = y_r = y: call the system")
-        return self._adaptive(args, consequents, what)
+    def interval_right(self, *args: ExprLike) -> FuzzyCall:
+        return self._call("y_r", args)
 
     def lower(self) -> plan.FuzzySystem:
         return plan.FuzzySystem(type="it2_mamdani", reducer=self.reducer, q=float(self.q),
