@@ -228,7 +228,7 @@ EX = load_example(ROOT / "examples" / "adaptive_tsk.py")
 
 
 #: q16.16 closed loop vs the float64 reference in lockstep: |u|, |w_i| differences (measured
-#: 1.73e-5 and 1.81e-5 over both runs)
+#: 1.73e-5 and 1.81e-5 over the t1 and bmm runs; 1.28e-5 and 1.46e-5 with EIASC)
 Q_ABS = 5e-5
 
 
@@ -249,7 +249,10 @@ def test_adaptive_tsk_example_learns_within_bounds(run, numeric: str) -> None:
     t, e = traj.time, np.abs(traj["e"])
     first = float(e[t < period].sum()) * EX.T
     last = float(e[t >= t[-1] - period].sum()) * EX.T
-    assert last <= 0.5 * first, (first, last)  # measured 0.260 (t1), 0.263 (it2)
+    assert last <= 0.5 * first, (first, last)  # measured 0.260 (t1), 0.263 (it2), 0.264 (eiasc)
     ws = np.array([traj[f"consequents[{i}]"] for i in range(EX.N)])
     assert np.all(np.abs(ws) <= EX.W_MAX)
     assert float(np.abs(ws).max()) > 5.0, float(np.abs(ws).max())  # the consequents learned
+    if run.name == "it2_eiasc":  # the consequents the step sorts cross while learning
+        orders = [tuple(np.argsort(ws[:, k], kind="stable")) for k in range(0, ws.shape[1], 10)]
+        assert sum(a != b for a, b in zip(orders, orders[1:])) >= 10  # measured 21
