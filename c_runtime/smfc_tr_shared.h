@@ -10,6 +10,8 @@
 #error "define SMFC_TR_VALUE and SMFC_TR_SLOT before including smfc_tr_shared.h"
 #endif
 
+#include <stdint.h>
+
 /* what the including file defines (static): the four methods on one sorted end, and the
  * Wu-Mendel bounds [lower, upper] of y_l on x = c (x = -c when neg) */
 static SMFC_TR_VALUE km_sorted(const SMFC_TR_SLOT *r, size_t n);
@@ -140,10 +142,22 @@ static int reduce_given(smfc_tr_method m, const SMFC_TR_VALUE *c_lo, const SMFC_
     return SMFC_TR_OK;
 }
 
-/* 1 when order[0..2n) holds two permutations of 0..n-1 (work[0..n).lam: scratch marks) */
+/* 1 when order[0..2n) holds two permutations of 0..n-1: n <= 32 one pass of bit masks (n
+ * values below n that set all n bits are each there once), else marks in work[0..n).lam */
 static int orders_valid(const unsigned short *order, size_t n, SMFC_TR_SLOT *work)
 {
     size_t h, j;
+    if (n <= 32u) {
+        const uint32_t all = n == 32u ? 0xFFFFFFFFu : ((uint32_t)1 << n) - 1u;
+        uint32_t lo = 0u, hi = 0u;
+        unsigned bad = 0u;
+        for (j = 0; j < n; j++) {
+            bad |= (unsigned)(order[j] >= n) | (unsigned)(order[n + j] >= n);
+            lo |= (uint32_t)1 << (order[j] & 31u);
+            hi |= (uint32_t)1 << (order[n + j] & 31u);
+        }
+        return bad == 0u && lo == all && hi == all;
+    }
     for (h = 0; h < 2u; h++) {
         for (j = 0; j < n; j++) {
             work[j].lam = 0u;

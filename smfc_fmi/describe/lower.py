@@ -55,6 +55,7 @@ class Description(Protocol):
 def _steps(c: Description) -> tuple[P.Step, ...]:
     steps: list[P.ExprStep | dict] = []
     groups: dict[tuple[str, str], dict] = {}
+    firings: dict[tuple[str, str], dict] = {}  # (system, args) -> its first step (open rules)
 
     def fuzzy(e: FuzzyCall, owner: str, name: str | None, desc: str = "") -> str:
         if name is not None and "[" in name:
@@ -63,6 +64,15 @@ def _steps(c: Description) -> tuple[P.Step, ...]:
         cons = tuple(tuple(walk(c, owner).tree() for c in pair) for pair in e.consequents)
         key = (e.system.name, json.dumps([args, cons]) if cons else json.dumps(args))
         step = groups.get(key)
+        base = (e.system.name, json.dumps(args))
+        shared = open_rules(e.system) and base in firings
+        if step is None and shared and (not cons or not firings[base]["consequents"]):
+            # every rule open: the firings do not depend on the consequents, so one step
+            # gives them and the output of the consequents read in the step
+            step = firings[base]
+            if cons:
+                step["consequents"] = cons
+            groups[key] = step
         if step is None:
             target = (name if name is not None and e.what == "y"
                       else f"{cident(owner)}_fz{len(groups) + 1}")
@@ -70,6 +80,8 @@ def _steps(c: Description) -> tuple[P.Step, ...]:
                     "args": args, "extra": {}, "description": desc, "hidden": target != name}
             groups[key] = step
             steps.append(step)
+            if open_rules(e.system):
+                firings.setdefault(base, step)
         have = step["target"] if e.what == "y" else step["extra"].get(e.what)
         if have is None:
             have = name if name is not None else f"{step['target']}_{e.what}"
@@ -94,6 +106,11 @@ def _steps(c: Description) -> tuple[P.Step, ...]:
                  P.FuzzyStep(s["target"], s["system"], s["args"], tuple(sorted(s["extra"].items())),
                              s["description"], s["hidden"], consequents=s["consequents"])
                  for s in steps)
+
+
+def open_rules(system: object) -> bool:
+    """Every rule of the system has its consequent given at call time (then=None)."""
+    return all(getattr(r, "then", 0) is None for r in getattr(system, "rules", ()))
 
 
 def _quantities(qs: Sequence[P.Quantity], vr: Iterator[int]) -> tuple[P.Quantity, ...]:
