@@ -262,9 +262,11 @@ class _Lowering:
         args = tuple(self.flatten(a, f"t_{cident(s.target)}", None, arg_stmts[j], counter)
                      for j, a in enumerate(s.args))
         cons_stmts: list[Let | Alias] = []
-        cons = tuple(tuple(self.flatten(t, f"t_{cident(s.target)}", None, cons_stmts, counter)
-                           for t in pair) for pair in s.consequents)
-        iv = fuzzy_interval(fs, args, cons)  # type: ignore[arg-type]
+        owner = f"t_{cident(s.target)}"
+        cons = tuple((self.flatten(lo, owner, None, cons_stmts, counter),
+                      self.flatten(hi, owner, None, cons_stmts, counter))
+                     for lo, hi in s.consequents)
+        iv = fuzzy_interval(fs, args, cons)
         res = Val("sig", s.target, iv)
         self.named[("sig", s.target)] = res
         extras = []
@@ -275,7 +277,7 @@ class _Lowering:
             self.named[("sig", sig)] = ev
             extras.append(FuzzyOut(kind, idx, ev, sig in self.used))
         ev_stmt = FuzzyEval(res, fs, args, tuple(extras), tuple(tuple(a) for a in arg_stmts),
-                            cons=cons, cons_stmts=tuple(cons_stmts))  # type: ignore[arg-type]
+                            cons=cons, cons_stmts=tuple(cons_stmts))
         return Signal(s.target, (ev_stmt,), s.target in self.used, s.description)
 
 

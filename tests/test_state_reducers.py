@@ -202,7 +202,7 @@ def test_refused_interval_consequents_give_no_fire_as_the_reference(builds) -> N
         c.reset()
         for i, v in ((lo0, 1.0), (hi0, -1.0)):
             ref.states[i] = v
-            getattr(c.lib, "state_tr_set_state_d")(c.instance, i, v)
+            c.lib.state_tr_set_state_d(c.instance, i, v)
         (y, f), (yr, fr) = c.step([0.25, 1.0]), ref.step([0.25, 1.0])
         assert f == fr == sf.plan.FLAG_NO_FIRE
         out, rout = dict(zip(PLAN.names("outputs"), y)), dict(zip(PLAN.names("outputs"), yr))

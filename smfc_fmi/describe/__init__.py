@@ -41,6 +41,7 @@ from .fuzzy import (
     Variable,
     grid_rules,
 )
+from .fuzzy_adaptive import FirstOrder
 from .fuzzy_blocks import (
     backward_difference,
     fuzzy_boundary_layer,
@@ -49,7 +50,6 @@ from .fuzzy_blocks import (
     incremental_fuzzy_smc,
     table_4_4_system,
 )
-from .fuzzy_adaptive import FirstOrder
 from .mf import (
     Bell,
     Gaussian,
