@@ -277,6 +277,34 @@ def float32_worst_relative(controller: Any, plan: Any, inputs: list) -> float:
     return worst
 
 
+def fixed_worst_lsb(controller: Any, plan: Any, inputs: list,
+                    each: Any = None) -> dict[str, float]:
+    """The worst |y - y_ref| of a q16.16 build per output, in LSB of the output's format, over
+    ``inputs`` (quantised to the input formats first, so that only the arithmetic differs);
+    every step's flags equal the reference's; ``each(outputs by name)`` sees every step."""
+    from smfc_fmi.backends.fixed import formats, q_raw
+    rep = formats(plan)
+    fin = [rep["inputs"][n]["frac"] for n in plan.names("inputs")]
+    fout = [rep["outputs"][n]["frac"] for n in plan.names("outputs")]
+    ins = [[q_raw(v, f) / 2.0**f for v, f in zip(u, fin)] for u in inputs]
+    names = plan.names("outputs")
+    worst = dict.fromkeys(names, 0.0)
+    for (y, f), (yr, fr) in lockstep(controller, plan, ins):
+        assert f == fr
+        for n, a, b, fo in zip(names, y, yr, fout):
+            worst[n] = max(worst[n], abs(a - b) * 2.0**fo)
+        if each is not None:
+            each(dict(zip(names, y)))
+    return worst
+
+
+def numeric_builds(plan: Any, root: Any) -> dict:
+    """The cffi builds of ``plan`` in float64, float32 and q16.16 under ``root``."""
+    from smfc_fmi.build import cffi_build
+    return {n: cffi_build.build_controller(plan, n, build_root=root)
+            for n in ("float64", "float32", "q16.16")}
+
+
 def asan_child(code: str) -> str:
     """Run Python ``code`` in a child with the compiler's ASan runtime preloaded (for the
     -fsanitize=undefined,address builds); its last line of stdout. Skips without libasan."""

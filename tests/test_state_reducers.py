@@ -14,12 +14,10 @@ import math
 import random
 
 import pytest
-from conftest import float32_worst_relative, lockstep
+from conftest import fixed_worst_lsb, float32_worst_relative, lockstep, numeric_builds
 
 import smfc_fmi as sf
 from smfc_fmi import catalog
-from smfc_fmi.backends.fixed import formats, q_raw
-from smfc_fmi.build import cffi_build
 from smfc_fmi.codegen import render_controller
 from smfc_fmi.fuzzy.reducers import type_reduce
 from smfc_fmi.reference import ReferenceController
@@ -127,9 +125,7 @@ def test_generated_c_keeps_orders_only_for_the_sorting_reducers() -> None:
 # -- C, per numeric ------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def builds(tmp_path_factory: pytest.TempPathFactory) -> dict:
-    root = tmp_path_factory.mktemp("state_tr_builds")
-    return {n: cffi_build.build_controller(PLAN, n, build_root=root)
-            for n in ("float64", "float32", "q16.16")}
+    return numeric_builds(PLAN, tmp_path_factory.mktemp("state_tr_builds"))
 
 
 @pytest.mark.c
@@ -151,20 +147,11 @@ def test_float32_within_stated_bound(builds) -> None:
 
 @pytest.mark.c
 def test_fixed_point_within_stated_lsb(builds) -> None:
-    rep = formats(PLAN)
-    fin = [rep["inputs"][n]["frac"] for n in PLAN.names("inputs")]
-    fout = [rep["outputs"][n]["frac"] for n in PLAN.names("outputs")]
-    ins = [[q_raw(v, f) / 2.0**f for v, f in zip(u, fin)] for u in _inputs()]
-    names = PLAN.names("outputs")
-    worst = dict.fromkeys(names, 0.0)
-    for (y, f), (yr, fr) in lockstep(builds["q16.16"], PLAN, ins):
-        assert f == fr
-        out = dict(zip(names, y))
-        for n, a, b, fo in zip(names, y, yr, fout):
-            worst[n] = max(worst[n], abs(a - b) * 2.0**fo)
-        # the exact fixed-point reducers give one raw value for the same consequents (smfc_tr_q.h)
+    def exact(out: dict) -> None:  # the exact Q reducers: one raw value (smfc_tr_q.h)
         for kind in ("fo", "iv"):
             assert len({out[f"{kind}_{r}"] for r in catalog.FIXED_EXACT_REDUCERS}) == 1
+
+    worst = fixed_worst_lsb(builds["q16.16"], PLAN, _inputs(), exact)
     assert max(worst.values()) <= Q_LSB, worst
     assert min(worst.values()) > 1.0, worst  # the bound is not vacuous
 

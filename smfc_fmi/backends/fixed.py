@@ -610,32 +610,20 @@ class FixedPrinter(Printer):
         for j, (a, inp) in enumerate(zip(st.args, sq["inputs"])):
             for let in st.arg_stmts[j]:  # argument j, then its conversion (each in turn)
                 lines += self._stmt(let)
-            av = self.get(a)
-            if av.frac == inp["frac"]:
-                codes.append(av.code)
-                continue
-            t = Val("tmp", f"t_{st.result.name}_in{j}", a.interval)
-            q = QVal(self.cvt(av, inp["frac"]), inp["frac"], *_clamp_iv(av.lo, av.hi, inp["frac"]))
-            lines += self._emit(t, q, f"argument {j} in the input format of {st.system.name}")
-            codes.append(c_name(t))
+            codes.append(self._in_format(a, inp["frac"], f"t_{st.result.name}_in{j}",
+                                         f"argument {j} in the input format of {st.system.name}",
+                                         lines))
         self._args[id(st)] = codes
         for let in st.cons_stmts:
             lines += self._stmt(let)
-        cons: list[tuple[str, str]] = []
-        for i, pair in enumerate(st.cons):  # each consequent in the system's output format
-            pc = []
-            for end, v in zip("lh", pair):
-                cv = self.get(v)
-                if cv.frac == sq["frac"]:
-                    pc.append(cv.code)
-                    continue
-                t = Val("tmp", f"t_{st.result.name}_c{i}{end}", v.interval)
-                q = QVal(self.cvt(cv, sq["frac"]), sq["frac"], *_clamp_iv(cv.lo, cv.hi, sq["frac"]))
-                lines += self._emit(t, q, f"consequent c_{'lo' if end == 'l' else 'hi'}[{i}] "
-                                    f"in the output format of {st.system.name}")
-                pc.append(c_name(t))
-            cons.append((pc[0], pc[1]))
-        self._cons[id(st)] = cons
+        self._cons[id(st)] = [  # each consequent in the system's output format
+            (self._in_format(lo, sq["frac"], f"t_{st.result.name}_c{i}l",
+                             f"consequent c_lo[{i}] in the output format of {st.system.name}",
+                             lines),
+             self._in_format(hi, sq["frac"], f"t_{st.result.name}_c{i}h",
+                             f"consequent c_hi[{i}] in the output format of {st.system.name}",
+                             lines))
+            for i, (lo, hi) in enumerate(st.cons)]
         out = QVal("", sq["frac"], sq["lo"], sq["hi"])
         self._define(st.result, out)
         for e in st.extras:
@@ -644,6 +632,16 @@ class FixedPrinter(Printer):
             else:
                 self._define(e.result, QVal("", UNIT_FRAC, 0.0, 1.0))
         return lines
+
+    def _in_format(self, v: Val, frac: int, tmp: str, note: str, lines: list[Line]) -> str:
+        """C of ``v`` in format ``frac``: its own name, or a temporary ``tmp`` converting it
+        (its declaration appended to ``lines``)."""
+        x = self.get(v)
+        if x.frac == frac:
+            return x.code
+        t = Val("tmp", tmp, v.interval)
+        lines += self._emit(t, QVal(self.cvt(x, frac), frac, *_clamp_iv(x.lo, x.hi, frac)), note)
+        return c_name(t)
 
     # -- Printer ---------------------------------------------------------------------------------
     def let(self, st: Let) -> list[Line]:
