@@ -37,7 +37,9 @@ def _run_ir(ir, inputs, params, states):
             val = get(st.source)
         else:
             assert isinstance(st, FuzzyEval)
-            val, _, extra = systems[st.system.name].full(tuple(get(a) for a in st.args))
+            xs = tuple(get(a) for a in st.args)
+            cons = ([get(lo) for lo, _ in st.cons], [get(hi) for _, hi in st.cons])
+            val, _, extra = systems[st.system.name].full(xs, *((cons,) if st.cons else ()))
             what = {w: sig for w, sig in next(s.extra for s in plan.steps
                                                if getattr(s, "target", None) == st.result.name)}
             for e in st.extras:
