@@ -53,7 +53,8 @@ def estimator(it2: bool, reducer: str = "bmm") -> sf.FuzzySystem:
     theta = sf.Variable("theta", (-math.pi, math.pi), terms)
     rules = [sf.Rule((lab,), None) for lab in LABELS]
     if it2:
-        return sf.IT2FuzzySystem(f"f_it2_{reducer}", [theta], rules, reducer=reducer, q=Q)
+        name = "f_it2" if reducer == "bmm" else f"f_it2_{reducer}"
+        return sf.IT2FuzzySystem(name, [theta], rules, reducer=reducer, q=Q)
     return sf.FuzzySystem("f_t1", [theta], rules)
 
 
