@@ -53,6 +53,7 @@ from .fuzzy import (
     Variable,
     grid_rules,
 )
+from .fuzzy_adaptive import FirstOrder
 from .fuzzy_blocks import (
     backward_difference,
     fuzzy_boundary_layer,
@@ -102,10 +103,10 @@ __all__ = [
     "abs_", "clip", "cos", "exp", "maximum", "minimum", "sat", "sign", "sin", "sqrt", "tanh",
     "atan2", "eq", "floor", "ge", "gt", "le", "log", "lt", "ne", "pow", "power", "quantise",
     "round_", "spow", "where",
-    "Vec", "dot", "matvec", "norm", "sum_", "vector",
     "FEL", "fel_it2", "antecedent_tuning", "derivative",
     "direct_adaptive_fuzzy_smc", "fuzzy_estimate", "fuzzy_switching_gains",
     "indirect_adaptive_fuzzy_smc", "pi_switching", "terminal_adaptive_fuzzy_smc",
     "terminal_surface", "zero_mf",
     "LeastSquares", "least_squares_law", "Mat", "matmul", "matrix", "outer", "trace", "transpose",
+    "Vec", "dot", "matvec", "norm", "sum_", "vector", "FirstOrder",
 ]

@@ -304,8 +304,8 @@ class FuzzySystem:
     def _adaptive(self, args: tuple[ExprLike, ...], consequents: object) -> Expr:
         """sum_i w_i h_i with w a vector state (3.20 with state consequents)."""
         adaptive.check_no_fire(self.name, float(self.no_fire))
-        w = adaptive.state_vector(f"fuzzy_system[{self.name}](consequents=...)", consequents,
-                                  len(self.rules))
+        xs = self._call("y", args).args
+        w = adaptive.rule_outputs(self.name, consequents, len(self.rules), xs)
         return adaptive.weighted(w, self.firings(*args))
 
     def firing(self, i: int, *args: ExprLike) -> Expr:
@@ -435,13 +435,22 @@ class IT2FuzzySystem(FuzzySystem):
         x = finite(fieldname, v)
         return (x, x)
 
-    def interval_left(self, *args: ExprLike) -> FuzzyCall:
+    def interval_left(self, *args: ExprLike, consequents: object = None) -> Expr:
+        """y_l (with ``consequents``: those read in the step, a reducer other than bmm)."""
         self._no_interval("interval_left")
-        return self._call("y_l", args)
+        return self._ends("y_l", args, consequents)
 
-    def interval_right(self, *args: ExprLike) -> FuzzyCall:
+    def interval_right(self, *args: ExprLike, consequents: object = None) -> Expr:
         self._no_interval("interval_right")
-        return self._call("y_r", args)
+        return self._ends("y_r", args, consequents)
+
+    def _ends(self, what: str, args: tuple[ExprLike, ...], consequents: object) -> Expr:
+        if consequents is None:
+            return self._call(what, args)
+        if self.reducer in adaptive.LINEAR_REDUCERS:
+            raise DescriptionError(f"fuzzy_system[{self.name}].{what}", self.reducer,
+                                   "with bmm state consequents y_l = y_r = y: call the system")
+        return self._adaptive(args, consequents, what)
 
     def _no_interval(self, what: str) -> None:
         if self.adaptive_antecedents:  # type: ignore[attr-defined]
@@ -523,11 +532,20 @@ class IT2FuzzySystem(FuzzySystem):
             return ante.zeta(low.f_lo, low.f_hi, float(self.q))
         return adaptive.zeta(self.firings_lo(*args), self.firings_hi(*args), float(self.q))
 
-    def _adaptive(self, args: tuple[ExprLike, ...], consequents: object) -> Expr:
-        """u = sum_i theta_i zeta_i (6.204) with theta a vector state (or a pair of them)."""
+    def _adaptive(self, args: tuple[ExprLike, ...], consequents: object, what: str = "y") -> Expr:
+        """bmm: u = sum_i theta_i zeta_i (6.204) with theta the state consequents (the
+        midpoints of a pair); any other reducer: the evaluation reads the consequents in the
+        step (describe.fuzzy_adaptive)."""
+        if self.adaptive_antecedents:  # type: ignore[attr-defined]
+            adaptive.check_reducer(self.name, self.reducer)
+        call = self._call(what, args)
+        if self.reducer not in adaptive.LINEAR_REDUCERS:
+            lo, hi = adaptive.it2_ends(self.name, consequents, len(self.rules), call.args)
+            return FuzzyCall(self, call.args, what, tuple(zip(lo, hi)))
         adaptive.check_no_fire(self.name, float(self.no_fire))
-        theta = adaptive.it2_consequents(self.name, self.reducer, consequents, len(self.rules))
-        return adaptive.weighted(theta, self.zeta(*args))
+        theta = adaptive.it2_consequents(self.name, consequents, len(self.rules), call.args)
+        y = adaptive.weighted(theta, self.zeta(*args))
+        return y
 
     def lower(self) -> plan.FuzzySystem:
         self._no_plan()

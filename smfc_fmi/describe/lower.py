@@ -55,20 +55,33 @@ class Description(Protocol):
 def _steps(c: Description) -> tuple[P.Step, ...]:
     steps: list[P.ExprStep | dict] = []
     groups: dict[tuple[str, str], dict] = {}
+    firings: dict[tuple[str, str], dict] = {}  # (system, args) -> its first step (open rules)
 
     def fuzzy(e: FuzzyCall, owner: str, name: str | None, desc: str = "") -> str:
         if name is not None and "[" in name:
             name = None  # an element w[i] is not a fuzzy-step name: it copies the value below
         args = tuple(walk(a, owner).tree() for a in e.args)
-        key = (e.system.name, json.dumps(args))
+        cons = tuple(tuple(walk(c, owner).tree() for c in pair) for pair in e.consequents)
+        key = (e.system.name, json.dumps([args, cons]) if cons else json.dumps(args))
         step = groups.get(key)
+        base = (e.system.name, json.dumps(args))
+        shared = open_rules(e.system) and base in firings
+        if step is None and shared and (not cons or not firings[base]["consequents"]):
+            # every rule open: the firings do not depend on the consequents, so one step
+            # gives them and the output of the consequents read in the step
+            step = firings[base]
+            if cons:
+                step["consequents"] = cons
+            groups[key] = step
         if step is None:
             target = (name if name is not None and e.what == "y"
                       else f"{cident(owner)}_fz{len(groups) + 1}")
-            step = {"target": target, "system": e.system.name,
+            step = {"target": target, "system": e.system.name, "consequents": cons,
                     "args": args, "extra": {}, "description": desc, "hidden": target != name}
             groups[key] = step
             steps.append(step)
+            if open_rules(e.system):
+                firings.setdefault(base, step)
         have = step["target"] if e.what == "y" else step["extra"].get(e.what)
         if have is None:
             have = name if name is not None else f"{step['target']}_{e.what}"
@@ -91,7 +104,13 @@ def _steps(c: Description) -> tuple[P.Step, ...]:
             steps.append(P.ExprStep(name, walk(expr, name).tree(), desc))
     return tuple(s if isinstance(s, P.ExprStep) else
                  P.FuzzyStep(s["target"], s["system"], s["args"], tuple(sorted(s["extra"].items())),
-                             s["description"], s["hidden"]) for s in steps)
+                             s["description"], s["hidden"], consequents=s["consequents"])
+                 for s in steps)
+
+
+def open_rules(system: object) -> bool:
+    """Every rule of the system has its consequent given at call time (then=None)."""
+    return all(getattr(r, "then", 0) is None for r in getattr(system, "rules", ()))
 
 
 def _quantities(qs: Sequence[P.Quantity], vr: Iterator[int]) -> tuple[P.Quantity, ...]:
