@@ -24,6 +24,8 @@ from .cortex_m3 import BRANCH_P
 IO_BASE = 0x60000000
 IO_MAGIC = 0x534D4643
 STACK_PAINT = 0xA5
+#: the IT (If-Then) state bits of the xPSR: ICI/IT[7:2] at 15:10, IT[1:0] at 26:25
+XPSR_IT = 0x0600FC00
 
 
 @dataclass
@@ -80,6 +82,7 @@ class Profiler:
         self.taken_branches: list[int] = []
         self.flash_reads: list[int] = []
         self._insns, self._begin, self._end = insns, begin, end
+        self._uc, self._A = uc, unicorn.arm_const
         self._blocks: dict[int, tuple[int, int, int, bool]] = {}
         # counters: on, instructions, cycles, taken branches, end of the previous block if it
         # may branch (else -1), flash data reads
@@ -129,6 +132,19 @@ class Profiler:
                     _user: object) -> None:
         if self._st[0]:
             self._st[5] += 1
+        clear_stale_it(self._uc, self._A)
+
+
+def clear_stale_it(uc: Any, A: Any) -> None:
+    """Call from every UC_HOOK_MEM_READ callback of an image: unicorn 2 (2.1.4, issue
+    unicorn-engine/unicorn#2309) stores the IT state of a hooked load inside a Thumb IT block
+    into the CPU state and never clears it after the block, so the next translation block
+    looked up is translated as if in an IT block and its first instructions are wrongly
+    skipped. Clearing the bits here is exact: inside one translation block the conditions are
+    fixed at translation, and a block ending inside an IT block stores its own state."""
+    x = uc.reg_read(A.UC_ARM_REG_CPSR)
+    if x & XPSR_IT:
+        uc.reg_write(A.UC_ARM_REG_CPSR, x & ~XPSR_IT)
 
 
 def stack_bytes(uc: Any, ram_used: int) -> int:
@@ -190,5 +206,6 @@ def bits(numeric: str, rows: Sequence[Sequence[int | float]]) -> list[tuple[int,
     return [struct.unpack(f"<{len(r)}I", struct.pack(f"<{len(r)}f", *r)) for r in rows]
 
 
-__all__ = ["IO_BASE", "IO_MAGIC", "STACK_PAINT", "Emulation", "Profiler", "bits", "emulate",
+__all__ = ["IO_BASE", "IO_MAGIC", "STACK_PAINT", "XPSR_IT", "Emulation", "Profiler", "bits",
+           "clear_stale_it", "emulate",
            "machine", "reset_pc", "stack_bytes"]

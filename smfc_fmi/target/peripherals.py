@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from ..build import arm
 from ..errors import SimulationError
 from .build import TargetBuild
-from .emulate import machine, reset_pc
+from .emulate import clear_stale_it, machine, reset_pc
 
 SC_BASE, PINCON_BASE, GPIO_BASE, PWM1_BASE, SCS_BASE = (0x400FC000, 0x4002C000, 0x2009C000,
                                                          0x40018000, 0xE000E000)
@@ -130,6 +130,7 @@ def run_firmware(tb: TargetBuild, counts: Sequence[tuple[int, int]], ticks: int,
             uc.mem_write(PLL0STAT, struct.pack("<I", 1 << 26))  # PLOCK0
         elif address == FIO0PIN:
             uc.mem_write(FIO0PIN, struct.pack("<I", board.do[0] << 8 | board.do[1] << 9))
+        clear_stale_it(uc, A)
 
     def on_wfi(uc_: object, address: int, size: int, _u: object) -> None:
         board.period_end()
