@@ -41,12 +41,14 @@ def target_report(plan: Plan, numeric: str, out_dir: str | Path, run: Any = None
     def stage(name: str) -> Callable[[float], None] | None:
         return None if progress is None else (lambda frac: progress(name, frac))
 
-    # bit-exactness on a run without the profiler's memory hook (it can mis-execute: see
-    # smfc_fmi.target.emulate.Profiler); the costs from a second, profiled run
-    em = emulate(tb, rec.inputs, profile=False, progress=stage("bit-exactness"))
-    prof = emulate(tb, rec.inputs[:profile_steps], profile=True, progress=stage("profile"))
-    em.instructions, em.cycles, em.taken_branches, em.flash_reads = (
-        prof.instructions, prof.cycles, prof.taken_branches, prof.flash_reads)
+    # one profiled run gives both when every step is profiled (the profiler's flash-read hook
+    # executes exactly: smfc_fmi.target.emulate.clear_stale_it)
+    em = emulate(tb, rec.inputs, profile=profile_steps is None,
+                 progress=stage("bit-exactness" if profile_steps is not None else "profile"))
+    if profile_steps is not None:
+        prof = emulate(tb, rec.inputs[:profile_steps], profile=True, progress=stage("profile"))
+        em.instructions, em.cycles, em.taken_branches, em.flash_reads = (
+            prof.instructions, prof.cycles, prof.taken_branches, prof.flash_reads)
     return cost_report(tb, em, rec.outputs, rec.flags, rec.source, mcu, period=period,
                        max_share=max_share)
 

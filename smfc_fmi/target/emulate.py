@@ -75,10 +75,10 @@ class Profiler:
     """Instructions, cycles (:mod:`.cortex_m3`), taken branches and flash data reads of every
     run between ``smfc_bench_begin`` and ``smfc_bench_end`` of an image, one entry per step.
 
-    The flash data reads need a memory-read hook, and unicorn (2.1.4) then mis-executes
-    some Thumb-2 IT blocks holding a literal load (``ite mi; ldrmi rX, [pc, #n]``: a later
-    instruction is skipped), so a run counting them may compute other values than the core:
-    its outputs are for costs only (``flash_reads=False``: block hook only, exact)."""
+    The flash data reads need a memory-read hook; unicorn (2.1.4, issue #2309) leaves the IT
+    state of a hooked load inside a Thumb-2 IT block in xPSR, which :func:`clear_stale_it`
+    clears at every hooked read, so a profiled run computes what the core computes
+    (``flash_reads=False``: the block hook only, for runs that do not report them)."""
 
     def __init__(self, uc: Any, unicorn: Any, insns: dict[int, tuple[int, int, bool]],
                  begin: int, end: int, flash_reads: bool = True) -> None:
