@@ -70,6 +70,10 @@ def test_grid_table_size_is_checked():
     table = [["A", "B"], ["B"]]
     _raises("fuzzy_system[g].rules.table", sf.FuzzySystem, "g", [x, y], sf.grid_rules(table),
             {"A": 1.0, "B": 2.0})
+    x3 = _var("x3", N=sf.Triangle(-2, -1, 0), Z=sf.Triangle(-1, 0, 1), P=sf.Triangle(0, 1, 2))
+    err = _raises("fuzzy_system[g].rules.table", sf.FuzzySystem, "g", [x3, y],
+                  sf.grid_rules([["A", "B"], ["B", "A"]]), {"A": 1.0, "B": 2.0})
+    assert "must be 3 x 2 (terms of x3 x y)" in str(err)  # rows: the first input's terms
     _raises("fuzzy_system[g].rules", sf.FuzzySystem, "g", [x], sf.grid_rules([["A"]]), {"A": 1.0})
     ok = sf.FuzzySystem("g", [x, y], sf.grid_rules([["A", "B"], ["B", "A"]]), {"A": 1.0, "B": 2.0})
     assert ok.lower().antecedents == ((0, 0), (0, 1), (1, 0), (1, 1))

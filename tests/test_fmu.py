@@ -668,7 +668,7 @@ def test_fixed_parameter_and_output_not_settable_fmi2(plant: Path, unzipped) -> 
     assert r.get(["theta"])[0] == 3  # GetReal before initialisation
     r.init({"m": 2.0})  # allowed before ExitInitializationMode
     assert r.set({"m": 3.0}) == 3
-    assert any("not tunable" in m for _, _, m in r.messages)
+    assert r.messages[-1][2] == "fmi2SetReal: m is not tunable after initialization"
     assert r.set({"theta": 1.0}) == 3
     assert r.get(["m"]) == (0, [2.0])
     zero = (c_uint * 0)()

@@ -868,6 +868,28 @@ def test_null_pointers_refused(version: int, instances: dict) -> None:
     assert r.step(0.0, 1e-3) == 0  # the instance is unharmed
 
 
+@pytest.mark.parametrize("version", VERSIONS)
+def test_refused_get_writes_nothing_and_logs_once(version: int, instances: dict) -> None:
+    """A get naming an unknown value reference is refused before any value is written (no
+    partial results), with one message naming it; FMI 3: a NULL values array is refused with
+    exactly one message (the shape check's, not a second one from the core)."""
+    r = instances[("plant", version)]
+    r.renew()
+    r.init()
+    get = r.dll.fmi2GetReal if version == 2 else r.dll.fmi3GetFloat64
+    fn = "fmi2GetReal" if version == 2 else "fmi3GetFloat64"
+    vr, values = (c_uint * 2)(r.vr["theta"], 99999), (c_double * 2)(-7.0, -7.0)
+    r.messages.clear()
+    assert get(r.c, vr, 2, values, *([2] if version == 3 else [])) == ERROR
+    assert list(values) == [-7.0, -7.0]
+    assert [m for _, _, m in r.messages] == [f"{fn}: unknown value reference 99999"]
+    if version == 3:
+        r.messages.clear()
+        assert get(r.c, vr, 1, None, 1) == ERROR
+        assert [m for _, _, m in r.messages] == ["fmi3GetFloat64: values is NULL"]
+    assert r.step(0.0, 1e-3) == 0  # the instance is unharmed
+
+
 # -- the controller's sampling convention at its tolerance -----------------------------------
 SAMPLE_TIME = 1e-3  # the pendulum controllers'
 

@@ -93,6 +93,10 @@ def test_firing_view_numbers(tipper, it2):
     bars = fig.axes[2].patches
     assert len(bars) == 2 * 25 and [b.get_height() for b in bars[:25]] == list(lo)
     assert fig.axes[2].get_ylabel() == "firing strength"
+    # no point given: the middle of every input range ([0, 10] for both)
+    assert fp.default_point(tipper.lower()) == [5.0, 5.0]
+    titles = [ax.get_title() for ax in fp.firing_figure(tipper.lower()).axes[:2]]
+    assert titles == ["tipper: service = 5", "tipper: food = 5"]
 
 
 def test_plot_cli_writes_every_plot(tmp_path):

@@ -184,3 +184,34 @@ def test_it2_example_plan_is_one_source(tmp_path: Path):
     text = files["it2_pendulum.c"].read_text()
     assert text.count("SMFC_MF_IT2_GMEAN") == 10 and "SMFC_TR_SORTFREE" in text
     assert "IF s_n is PB AND ds_n is PB THEN y in [-1.0, -1.0]" in text
+
+
+#: one of each IT2 MF kind (the examples use only the uncertain-mean Gaussian)
+EVERY_IT2_MF = [sf.IT2GaussianMean(-0.1, 0.1, 0.3), sf.IT2GaussianSigma(0.2, 0.3, 0.6),
+                sf.IT2TriangleWidth(0.1, 0.5, 1.0), sf.IT2TriangleCentre(-0.2, 0.3, 0.8),
+                sf.IT2Elliptic(0.0, 1.0, 2.0, 0.5)]
+
+
+@pytest.mark.c
+def test_every_it2_mf_kind_in_c_equals_the_reference():
+    """Each IT2 MF kind as rule 0 of a system whose rule 1 has a wide Gaussian: the normalised
+    lower and upper firings of rule 0 (f_A / (f_A + f_B)) and the interval ends from the float64
+    C equal the reference to 1e-12 across the MF's support, where lower and upper differ."""
+    c = sf.Controller("it2_kinds", 0.01)
+    x = c.input("x", range=(-2.0, 2.0))
+    for k, mf in enumerate(EVERY_IT2_MF):
+        var = sf.Variable("x", (-2.0, 2.0), {"A": mf, "B": sf.Gaussian(0.0, 3.0)})
+        fs = sf.IT2FuzzySystem(f"k{k}", [var], [sf.Rule(("A",), 0.0), sf.Rule(("B",), 1.0)])
+        for name, call in (("lo", fs.firing_lo(0, x)), ("hi", fs.firing_hi(0, x)),
+                           ("yl", fs.interval_left(x)), ("yr", fs.interval_right(x))):
+            c.output(f"{name}{k}", c.signal(f"{name}{k}", call))
+    plan = c.lower()
+    ref, cc = ReferenceController(plan), build_controller(plan, "float64")
+    spread = [0.0] * len(EVERY_IT2_MF)
+    for i in range(81):
+        v = -1.0 + 0.025 * i
+        y_ref, _ = ref.step([v])
+        assert cc.step([v])[0] == pytest.approx(y_ref, rel=1e-12, abs=1e-15), v
+        for k in range(len(EVERY_IT2_MF)):
+            spread[k] = max(spread[k], y_ref[4 * k + 1] - y_ref[4 * k])
+    assert min(spread) > 0.05  # every kind's lower and upper grades differ somewhere

@@ -212,9 +212,10 @@ def _fake_build(tmp_path: Path, sample_time: float) -> tgt.TargetBuild:
 
 def test_pessimistic_cycles_shares_and_fits(tmp_path: Path) -> None:
     """By hand: steps (cycles, taken branches, flash reads) = (100, 10, 5), (90, 40, 20): the
-    nominal worst is 100, the pessimistic worst 90 + 4 (40 + 20) = 330 cycles; at 1e-5 s and
-    100 MHz that is 1000 cycles per period: shares 10 % and 33 %, so it fits at 50 % and not at
-    30 %; a 2e-6 s period asked for gives 50 %."""
+    nominal worst is 100 (mean 95; instructions 50, 45: worst 50, mean 47.5), the pessimistic
+    worst 90 + 4 (40 + 20) = 330 cycles; at 1e-5 s and 100 MHz that is 1000 cycles per period:
+    shares 10 % and 33 %, so it fits at 50 % and not at 30 %; a 2e-6 s period asked for gives
+    50 %."""
     from smfc_fmi.errors import DescriptionError
     from smfc_fmi.target.emulate import Emulation
 
@@ -223,6 +224,8 @@ def test_pessimistic_cycles_shares_and_fits(tmp_path: Path) -> None:
     rep = tgt.cost_report(tb, em, [(0,), (0,)], [0, 0], "test", period=2e-6)
     assert rep["cycles_per_step"] == 100 and rep["cycles_per_step_pessimistic"] == 330
     assert rep["flash_reads_per_step"] == 20 and rep["worst_step"] == 0
+    assert rep["cycles_per_step_mean"] == 95.0 and rep["profiled_steps"] == 2
+    assert rep["instructions_per_step"] == 50 and rep["instructions_per_step_mean"] == 47.5
     assert rep["cpu_share"] == pytest.approx(0.10) and rep["cpu_share_pessimistic"] == pytest.approx(0.33)
     assert rep["cpu_share_at_period"] == pytest.approx(0.5) and rep["asked_period_s"] == 2e-6
     assert rep["fits"] is True and rep["max_share"] == 0.5

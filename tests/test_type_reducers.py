@@ -321,6 +321,17 @@ def test_iterative_python_exact(method):
     assert worst <= TOL64
 
 
+@pytest.mark.parametrize("method", ITERATIVE)
+def test_optimum_on_a_consequent_is_exact(method):
+    """y_l = (0.3 * 0.3 + 0.2 * 0.7 + 1.0 * 0.1) / 1.1 = 0.3 = c_0: rule 0 at either firing
+    gives the same centroid (a tie in exact arithmetic, one rounding apart in floats). Every
+    iterative method returns the correctly rounded optimum on both sides, not one ulp off."""
+    c, fl, fh = [0.3, 0.2, 1.0], [0.3, 0.5, 0.1], [0.5, 0.7, 0.3]
+    ex = (float(switch_scan(c, fl, fh, "l")), float(switch_scan(c, fl, fh, "r")))
+    assert ex == (0.3, 0.44545454545454544)
+    assert type_reduce(method, c, c, fl, fh) == ex
+
+
 def test_closed_forms_match_their_formulas_python():
     for q in (0.0, 0.3, 0.5, 1.0):
         for name, cl, ch, fl, fh in CASES64:
