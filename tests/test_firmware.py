@@ -15,6 +15,7 @@ from smfc_fmi.build import arm
 from smfc_fmi.describe import Controller
 from smfc_fmi.errors import DescriptionError
 from smfc_fmi.target import build as tbuild
+from smfc_fmi.target.emulate import emulate
 from smfc_fmi.target.peripherals import run_firmware
 
 pytestmark = pytest.mark.c
@@ -96,6 +97,17 @@ def test_fault_maps_to_the_safe_action(numeric: str, action: str, tmp_path: Path
     else:
         assert fault == before
     assert abs(after[1] - _duty(2.0 * _angle(128), 4.0)) <= 1  # back to normal
+
+
+def test_emulation_reports_progress_every_5_percent(build) -> None:
+    """Progress is the fraction of steps done, after every max(1, steps // 20) steps and after
+    the last one: 45 steps -> 2/45, 4/45, ..., 44/45, then 1."""
+    seen: list[float] = []
+    emulate(build, [(0, 0)] * 45, profile=False, progress=seen.append)
+    assert seen == [2 * k / 45 for k in range(1, 23)] + [1.0]
+    seen.clear()
+    emulate(build, [(0, 0)] * 7, profile=False, progress=seen.append)
+    assert seen == [k / 7 for k in range(1, 8)]
 
 
 def test_crp_word_reserved_and_strict_build(build) -> None:
