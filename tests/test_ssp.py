@@ -150,3 +150,27 @@ def test_cli_ssp_and_run(package: Path, runs: dict, tmp_path: Path) -> None:
     got = Trajectory.read_csv(tmp_path / "r" / "cli.csv")
     assert np.array_equal(got["pend2.theta"], runs["jacobi"]["pend2.theta"])
     assert os.path.getsize(out) > 0
+
+
+def test_source_rows_clamped_to_the_table(package: Path, two: System, tmp_path: Path) -> None:
+    """A source FMU outputs its row round(t / h), clamped to the table: row 0 before t = 0
+    (a negative start time), the last row after the last tabulated time."""
+    from fmpy import extract
+    from fmu_raw import Raw
+
+    from smfc_fmi.build.source_fmu import source_tables
+
+    outs, _, rows = source_tables(two, "ref")
+    h = float(two.step or 0.0)
+    with zipfile.ZipFile(package) as z:
+        z.extract("resources/ref.fmu", tmp_path)
+    fmu = tmp_path / "resources" / "ref.fmu"
+    r = Raw(fmu, extract(str(fmu), str(tmp_path / "ref")))
+    r.init(t0=-0.75)
+    assert r.get(outs) == (0, rows[0])
+    assert r.step(-0.75, 0.75 + 3 * h) == 0  # t = 3 h: row 3
+    assert r.get(outs) == (0, rows[3])
+    t = 3 * h
+    assert r.step(t, two.stop_time + 10.0 - t) == 0  # far beyond the table
+    assert r.get(outs) == (0, rows[-1]) and rows[-1] != rows[0]
+    r.free()
