@@ -18,6 +18,7 @@ from mutation.harness import (
     load_map,
     sample,
     source_files,
+    tracked_files,
     unmapped,
 )
 from mutation.mutant import Mutant
@@ -122,6 +123,16 @@ def test_sample_is_seeded_and_spread_over_areas_and_families() -> None:
         fams = [family(m.op) for m in s1 if m.area == area]
         assert len(fams) == 10 and fams.count("del") == 2 and fams.count("rel") == 4
     assert len(sample(ms, 2, seed=0, per_file=True)) == 2 * 9
+
+
+def test_a_tree_without_git_copies_its_sources(tmp_path) -> None:
+    """Without git (an exported tree) every file is copied but the build outputs at the root
+    and the caches: smfc_fmi/build/ is source, not an output."""
+    for f in ("README.md", "smfc_fmi/build/fmu.py", "build/x.o", "out/r.json", "dist/a.whl",
+              "smfc_fmi/__pycache__/x.pyc", ".mypy_cache/y"):
+        (tmp_path / f).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / f).write_text("x")
+    assert tracked_files(tmp_path) == ["README.md", "smfc_fmi/build/fmu.py"]
 
 
 def test_every_mutated_file_is_mapped_to_existing_tests() -> None:

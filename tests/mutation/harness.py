@@ -194,10 +194,11 @@ def tracked_files(root: Path = ROOT) -> list[str]:
     try:
         out = subprocess.run(["git", "ls-files", "-z"], cwd=root, capture_output=True, check=True)
     except (OSError, subprocess.CalledProcessError):
-        skip = {".git", "out", "build", "dist", "__pycache__", ".pytest_cache", ".hypothesis",
-                ".ruff_cache", ".mypy_cache"}
-        return sorted(p.relative_to(root).as_posix() for p in root.rglob("*") if p.is_file()
-                      and not skip.intersection(p.relative_to(root).parts))
+        top = {"out", "build", "dist"}  # outputs at the root only (smfc_fmi/build/ is source)
+        skip = {".git", "__pycache__", ".pytest_cache", ".hypothesis", ".ruff_cache",
+                ".mypy_cache"}
+        rel = (p.relative_to(root).parts for p in root.rglob("*") if p.is_file())
+        return sorted("/".join(r) for r in rel if r[0] not in top and not skip.intersection(r))
     return [f for f in out.stdout.decode().split("\0") if f and (root / f).is_file()]
 
 
