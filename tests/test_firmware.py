@@ -16,7 +16,7 @@ from smfc_fmi.describe import Controller
 from smfc_fmi.errors import DescriptionError
 from smfc_fmi.target import build as tbuild
 from smfc_fmi.target.emulate import emulate
-from smfc_fmi.target.peripherals import run_firmware
+from smfc_fmi.target.peripherals import PWM_LER, PWM_MR, run_firmware
 
 pytestmark = pytest.mark.c
 
@@ -108,6 +108,60 @@ def test_emulation_reports_progress_every_5_percent(build) -> None:
     seen.clear()
     emulate(build, [(0, 0)] * 7, profile=False, progress=seen.append)
     assert seen == [k / 7 for k in range(1, 8)]
+
+
+#: registers of UM10360 (system control ch. 3-4, pin connect 8, GPIO 9, PWM1 24) and the
+#: Cortex-M3 SysTick
+SC, PINSEL4 = 0x400FC000, 0x4002C010
+FLASHCFG, PLL0CON, PLL0CFG, PLL0FEED = SC, SC + 0x080, SC + 0x084, SC + 0x08C
+CCLKCFG, CLKSRCSEL, SCS, PCLKSEL0, PCONP = SC + 0x104, SC + 0x10C, SC + 0x1A0, SC + 0x1A8, SC + 0x0C4
+FIO0DIR, FIO0SET, FIO0CLR, FIO2DIR = 0x2009C000, 0x2009C018, 0x2009C01C, 0x2009C040
+PWM_TCR, PWM_PR, PWM_MCR, PWM_MR0, PWM_PCR = 0x40018004, 0x4001800C, 0x40018014, 0x40018018, 0x4001804C
+SYST_CSR, SYST_RVR = 0xE000E010, 0xE000E014
+CRYSTAL, SAMPLE_TIME = 12e6, 0.015
+
+
+def test_init_configures_clocks_pins_pwm_and_systick(build) -> None:
+    """What the skeleton writes before its first tick, against the manual: PLL0 from the
+    12 MHz crystal at FCCO = 2 M f / N within 275-550 MHz, CCLK = FCCO / 3 = 100 MHz with 5
+    clocks per flash access; PLL0CON enable then connect, each followed by the feed sequence;
+    PCLK = CCLK / 4 for PWM1, 10 kHz PWM (MR0 + 1 = 2500 counts) reset on MR0, single-edge
+    PWM1.1 and PWM1.2 on P2.0 and P2.1, counter and PWM mode on; the encoder CSn and CLK pins
+    outputs idling high, DO0 and DO1 inputs; the direction pins outputs; SysTick every T from
+    the core clock with its interrupt."""
+    w = run_firmware(build, COUNTS[:1], ticks=1).init_writes
+    last = dict(w)
+    order = [a for a, _ in w]
+    assert last[SCS] & (1 << 5) and last[CLKSRCSEL] == 1
+    m, n = (last[PLL0CFG] & 0x7FFF) + 1, ((last[PLL0CFG] >> 16) & 0xFF) + 1
+    fcco = 2 * m * CRYSTAL / n
+    assert 275e6 <= fcco <= 550e6
+    cclk = fcco / (last[CCLKCFG] + 1)
+    assert cclk == 100e6 and (last[FLASHCFG] >> 12) + 1 == 5
+    con = [i for i, a in enumerate(order) if a == PLL0CON]
+    assert [w[i][1] for i in con] == [1, 3]
+    for i in [order.index(PLL0CFG), *con]:
+        assert w[i + 1:i + 3] == [(PLL0FEED, 0xAA), (PLL0FEED, 0x55)], i
+    assert order.index(PLL0CFG) < con[0] < order.index(CCLKCFG) < con[1]  # divide, then connect
+    assert (last[PCLKSEL0] >> 12) & 3 == 0  # PCLK_PWM1 = CCLK / 4
+    pclk = cclk / 4
+    assert last[FIO0DIR] & 0x3C0 == 0xC0
+    assert w[order.index(FIO0SET)][1] & 0xC0 == 0xC0 and order.index(FIO0SET) < order.index(FIO0CLR)
+    assert last[FIO2DIR] & 0xC0 == 0xC0  # the direction pins P2.6, P2.7
+    assert last[PCONP] & (1 << 6) and last[PINSEL4] & 0xF == 0b0101
+    assert last[PWM_PR] == 0 and pclk / (last[PWM_MR0] + 1) == 10e3 == pclk / PERIOD
+    assert last[PWM_MR[1]] == 0 and last[PWM_MR[2]] == 0 and last[PWM_LER] & 0b111 == 0b111
+    assert last[PWM_MCR] == 1 << 1 and last[PWM_PCR] == (1 << 9) | (1 << 10)
+    assert last[PWM_TCR] == 0b1001
+    assert last[SYST_CSR] == 0b111 and last[SYST_RVR] + 1 == round(SAMPLE_TIME * cclk)
+
+
+def test_ssi_edges_at_most_1_mhz(build) -> None:
+    """The AS5045 clock may run at 1 MHz at most: every edge of a frame (CSn fall, CLK fall,
+    CLK rise) at least 500 ns after the one before, 50 cycles at 100 MHz (each instruction
+    takes at least one)."""
+    run = run_firmware(build, COUNTS, ticks=2)
+    assert run.ssi_min_edge_gap >= 50, run.ssi_min_edge_gap
 
 
 def test_crp_word_reserved_and_strict_build(build) -> None:

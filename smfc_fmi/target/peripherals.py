@@ -4,7 +4,9 @@ peripherals it drives, so that its sensor, actuator and fault code runs as on th
 - system control (UM10360 ch. 3-4): the main oscillator and PLL0 report ready when polled;
 - GPIO port 0 (ch. 9): two AS5045 encoders behind the bit-banged SSI (CSn P0.6, CLK P0.7,
   DO0 P0.8, DO1 P0.9): a falling CSn starts an 18-bit frame (12 position bits, MSB first, then
-  6 status bits), each rising CLK edge puts the next bit on both DO lines;
+  6 status bits), each rising CLK edge (after a falling one) puts the next bit on both DO
+  lines; the shortest time between two edges of a frame (CSn fall, CLK fall, CLK rise) is
+  measured in instructions (each takes at least one 10 ns cycle at 100 MHz);
 - GPIO port 2: the direction bits (FIO2SET / FIO2CLR);
 - PWM1 (ch. 24): writes to MR1..MR6 go to shadow registers; at the end of a PWM period the
   channels whose LER bit is set take their shadow value and LER clears (24.6.13). A second
@@ -48,6 +50,10 @@ class FirmwareRun:
     match: list[dict[int, int]]
     port2: list[int]
     counters: dict[str, int]
+    #: every (address, value) written to a peripheral before the first tick
+    init_writes: list[tuple[int, int]]
+    #: the fewest instructions between two successive edges of an SSI frame
+    ssi_min_edge_gap: int
 
 
 class _Board:
@@ -57,26 +63,43 @@ class _Board:
         self.frame = (0, 0)
         self.bit = 0
         self.csn_low = False
+        self.clk_low = False
+        self.now = 0  # instructions executed
+        self.last_edge = 0
+        self.min_gap = 1 << 62
         self.do = (0, 0)
         self.port2 = 0
         self.shadow: dict[int, int] = {}
         self.active: dict[int, int] = {ch: 0 for ch in PWM_MR}
         self.ler = 0
 
+    def _edge(self) -> None:
+        self.min_gap = min(self.min_gap, self.now - self.last_edge)
+        self.last_edge = self.now
+
     def write(self, address: int, value: int) -> None:
-        if address == FIO0CLR and value & (1 << 6):
-            k = min(self.sample, len(self.counts) - 1)
-            c0, c1 = self.counts[k]
-            self.frame = ((c0 & 0xFFF) << 6 | AS5045_STATUS, (c1 & 0xFFF) << 6 | AS5045_STATUS)
-            self.bit, self.csn_low = 0, True
-            self.sample += 1
+        if address == FIO0CLR:
+            if value & (1 << 6):
+                k = min(self.sample, len(self.counts) - 1)
+                c0, c1 = self.counts[k]
+                self.frame = ((c0 & 0xFFF) << 6 | AS5045_STATUS, (c1 & 0xFFF) << 6 | AS5045_STATUS)
+                self.bit, self.csn_low = 0, True
+                self.sample += 1
+                self.last_edge = self.now
+            if value & (1 << 7) and not self.clk_low:
+                self.clk_low = True
+                if self.csn_low:
+                    self._edge()
         elif address == FIO0SET:
             if value & (1 << 6):
                 self.csn_low = False
-            if value & (1 << 7) and self.csn_low and self.bit < 18:
-                shift = 17 - self.bit
-                self.do = ((self.frame[0] >> shift) & 1, (self.frame[1] >> shift) & 1)
-                self.bit += 1
+            if value & (1 << 7) and self.clk_low:
+                self.clk_low = False
+                if self.csn_low and self.bit < 18:
+                    self._edge()
+                    shift = 17 - self.bit
+                    self.do = ((self.frame[0] >> shift) & 1, (self.frame[1] >> shift) & 1)
+                    self.bit += 1
         elif address == FIO2SET:
             self.port2 |= value
         elif address == FIO2CLR:
@@ -113,7 +136,7 @@ def run_firmware(tb: TargetBuild, counts: Sequence[tuple[int, int]], ticks: int,
     for base in (SC_BASE, PINCON_BASE, GPIO_BASE, PWM1_BASE, SCS_BASE):
         uc.mem_map(base, 0x1000)
     board = _Board(counts)
-    run = FirmwareRun([], [], {})
+    run = FirmwareRun([], [], {}, [], 0)
     tick_addr = syms["tick"]
 
     def add_ticks(n: int) -> None:
@@ -121,7 +144,12 @@ def run_firmware(tb: TargetBuild, counts: Sequence[tuple[int, int]], ticks: int,
         uc.mem_write(tick_addr, struct.pack("<I", (t + n) & 0xFFFFFFFF))
 
     def on_write(uc_: object, access: int, address: int, size: int, value: int, _u: object) -> None:
+        if not run.match and not board.sample:
+            run.init_writes.append((address, value & 0xFFFFFFFF))
         board.write(address, value & 0xFFFFFFFF)
+
+    def on_insn(uc_: object, address: int, size: int, _u: object) -> None:
+        board.now += 1
 
     def on_read(uc_: object, access: int, address: int, size: int, value: int, _u: object) -> None:
         if address == SCS_REG:
@@ -148,8 +176,9 @@ def run_firmware(tb: TargetBuild, counts: Sequence[tuple[int, int]], ticks: int,
             if n:
                 add_ticks(n)
 
-    for base in (SC_BASE, GPIO_BASE, PWM1_BASE):
+    for base in (SC_BASE, PINCON_BASE, GPIO_BASE, PWM1_BASE, SCS_BASE):
         uc.hook_add(unicorn.UC_HOOK_MEM_WRITE, on_write, begin=base, end=base + 0xFFF)
+    uc.hook_add(unicorn.UC_HOOK_CODE, on_insn, begin=0, end=0xFFFFFFFF)
     uc.hook_add(unicorn.UC_HOOK_MEM_READ, on_read, begin=SC_BASE, end=SC_BASE + 0xFFF)
     uc.hook_add(unicorn.UC_HOOK_MEM_READ, on_read, begin=GPIO_BASE, end=GPIO_BASE + 0xFFF)
     for a in wfis:
@@ -165,6 +194,7 @@ def run_firmware(tb: TargetBuild, counts: Sequence[tuple[int, int]], ticks: int,
                               f"{ticks} ticks")
     raw = struct.unpack(f"<{len(FW_COUNTERS)}I", uc.mem_read(syms["smfc_fw"], 4 * len(FW_COUNTERS)))
     run.counters = dict(zip(FW_COUNTERS, raw))
+    run.ssi_min_edge_gap = board.min_gap if board.sample else 0
     return run
 
 
