@@ -72,6 +72,28 @@ def test_both_channels_latched_with_directions(build) -> None:
     assert run.counters["safe_actions"] == 0 and run.counters["missed_ticks"] == 0
 
 
+@pytest.mark.parametrize("numeric", ["q16.16", "float32"])
+def test_rate_input_is_the_backward_difference(numeric: str, tmp_path: Path) -> None:
+    """An input dth next to the encoder input th is its backward difference over T (0 at the
+    first step): u = dth drives PWM1.1 with its sign on P2.6."""
+    require_tool("arm-none-eabi-gcc")
+    pytest.importorskip("unicorn")
+    c = Controller("fwr", 0.015)
+    th = c.input("th", range=(-math.pi, math.pi), unit="rad")
+    dth = c.input("dth", range=(-20.0, 20.0), unit="rad/s")
+    ph = c.input("ph", range=(-math.pi, math.pi), unit="rad")
+    c.output("u", c.signal("u", dth), unit="V")
+    c.output("v", c.signal("v", ph - th), unit="V")
+    tb = tbuild.build_target(c.lower(), numeric, tmp_path, full_scale=FULL_SCALE)
+    counts = [(256, 0), (264, 0), (250, 0), (250, 0), (4090, 0)]
+    run = run_firmware(tb, counts, ticks=len(counts))
+    for k in range(len(counts)):
+        rate = 0.0 if k == 0 else (_angle(counts[k][0]) - _angle(counts[k - 1][0])) / 0.015
+        assert abs(run.match[k][1] - _duty(rate, 4.0)) <= 1, (k, rate, run.match[k])
+        assert bool(run.port2[k] & (1 << 6)) == (rate < 0), (k, rate)
+    assert run.match[1][1] > 500 and run.match[4][1] == PERIOD  # -262 counts: saturated
+
+
 def test_overruns_and_missed_ticks_are_counted(build) -> None:
     """Two ticks arrive while step 2 runs: the step overran (counted once) and one tick had no
     step of its own (counted as missed)."""
