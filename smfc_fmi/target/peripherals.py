@@ -3,7 +3,7 @@ peripherals it drives, so that its sensor, actuator and fault code runs as on th
 
 - system control (UM10360 ch. 3-4): the main oscillator and PLL0 report ready when polled;
 - GPIO port 0 (ch. 9): two AS5045 encoders behind the bit-banged SSI (CSn P0.6, CLK P0.7,
-  DO0 P0.8, DO1 P0.9): a falling CSn starts an 18-bit frame (12 position bits, MSB first, then
+  DO0 P0.8, DO1 P0.9): a falling CSn (after it was high) starts an 18-bit frame (12 position bits, MSB first, then
   6 status bits), each rising CLK edge (after a falling one) puts the next bit on both DO
   lines; the shortest time between two edges of a frame (CSn fall, CLK fall, CLK rise) is
   measured in instructions (each takes at least one 10 ns cycle at 100 MHz);
@@ -79,7 +79,7 @@ class _Board:
 
     def write(self, address: int, value: int) -> None:
         if address == FIO0CLR:
-            if value & (1 << 6):
+            if value & (1 << 6) and not self.csn_low:  # a falling CSn: the next frame
                 k = min(self.sample, len(self.counts) - 1)
                 c0, c1 = self.counts[k]
                 self.frame = ((c0 & 0xFFF) << 6 | AS5045_STATUS, (c1 & 0xFFF) << 6 | AS5045_STATUS)
