@@ -3,10 +3,10 @@ peripherals it drives, so that its sensor, actuator and fault code runs as on th
 
 - system control (UM10360 ch. 3-4): the main oscillator and PLL0 report ready when polled;
 - GPIO port 0 (ch. 9): two AS5045 encoders behind the bit-banged SSI (CSn P0.6, CLK P0.7,
-  DO0 P0.8, DO1 P0.9): a falling CSn (after it was high) starts an 18-bit frame (12 position bits, MSB first, then
-  6 status bits), each rising CLK edge (after a falling one) puts the next bit on both DO
-  lines; the shortest time between two edges of a frame (CSn fall, CLK fall, CLK rise) is
-  measured in instructions (each takes at least one 10 ns cycle at 100 MHz);
+  DO0 P0.8, DO1 P0.9): a falling CSn (after it was high) starts an 18-bit frame (12 position
+  bits, MSB first, then 6 status bits), each rising CLK edge (after a falling one) puts the
+  next bit on both DO lines; the shortest time between two edges of a frame (CSn fall, CLK
+  fall, CLK rise) is measured in instructions (each takes at least one 10 ns cycle at 100 MHz);
 - GPIO port 2: the direction bits (FIO2SET / FIO2CLR);
 - PWM1 (ch. 24): writes to MR1..MR6 go to shadow registers; at the end of a PWM period the
   channels whose LER bit is set take their shadow value and LER clears (24.6.13). A second
