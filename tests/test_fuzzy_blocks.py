@@ -124,6 +124,18 @@ def test_incremental_smc_accumulates_table_4_3() -> None:
     assert want == 1.2
 
 
+def test_incremental_smc_scales_default_to_one() -> None:
+    """Without s_scale / ds_scale the inputs reach F unscaled: the same plan as 1.0 given."""
+    plans = []
+    for kw in ({}, {"s_scale": 1.0, "ds_scale": 1.0}):
+        c = Controller("inc", 1e-3)
+        s, ds = c.input("s"), c.input("ds")
+        c.output("u", fb.incremental_fuzzy_smc(c, "u", s, ds, du_max=0.5, bounds=(-1.0, 1.0),
+                                               **kw))
+        plans.append(c.lower().digest)
+    assert plans[0] == plans[1]
+
+
 def test_table_4_4_system_and_backward_difference() -> None:
     """The Table 4.4 IT2 system is the example's (sorting-free, 25 rules) and its output has
     the sign the table prints (row s = PB negative, row s = NB positive); Delta s per sample."""

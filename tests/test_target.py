@@ -210,6 +210,11 @@ def _fake_build(tmp_path: Path, sample_time: float) -> tgt.TargetBuild:
                            tmp_path / "m.elf", size)
 
 
+def test_mcu_table_is_the_lpc1768_datasheet() -> None:
+    """LPC1768: 100 MHz, 512 kB flash, 64 kB SRAM (32 kB local + 2 x 16 kB AHB)."""
+    assert tgt.MCUS["lpc1768"] == {"clock_hz": 100e6, "flash": 512 * 1024, "ram": 64 * 1024}
+
+
 def test_pessimistic_cycles_shares_and_fits(tmp_path: Path) -> None:
     """By hand: steps (cycles, taken branches, flash reads) = (100, 10, 5), (90, 40, 20): the
     nominal worst is 100 (mean 95; instructions 50, 45: worst 50, mean 47.5), the pessimistic
