@@ -176,6 +176,25 @@ def test_saturation_and_out_of_range_inputs_flag_like_sil(version: int, qfmus: d
     assert got[0] == y_sil[0] == -(2**31 - 1) / 2**16
 
 
+@pytest.mark.parametrize("version", VERSIONS)
+def test_saturated_step_is_ok_and_logged(version: int, qfmus: dict, tmp_path: Path) -> None:
+    """A step whose output saturates is OK and says so once under logEvents."""
+    from fmpy import extract
+    from fmu_raw import raw
+
+    path = qfmus[("adaptive_gain", version)]
+    r = raw(version, path, extract(str(path), str(tmp_path / "fmu")))
+    try:
+        r.init({"lam": 1000.0})
+        r.messages.clear()
+        assert r.set({"dtheta": 50.0, "dtheta_d": -50.0}) == 0  # lam de = 1e5 > 32768
+        assert r.step(0.0, 1e-3) == 0
+        assert [(s, c, m) for s, c, m in r.messages if "saturated" in m] == [
+            (0, "logEvents", "t = 0: a controller output saturated (fixed point: at +-(2^31 - 1) raw)")]
+    finally:
+        r.free()
+
+
 def test_cli_builds_a_q16_fmu(tmp_path: Path) -> None:
     """``smfc fmu SPEC --numeric q16.16`` writes a valid FMU (FMI 3 here)."""
     from fmpy.validation import validate_fmu
