@@ -16,6 +16,7 @@
 #define MAM_AGG_SUM(fs, m, v) ((m) + (v)) /* fs: the fixed-point scaling (none here) */
 #define MAM_HALF(acc, total) ((acc) >= SMFC_R(0.5) * (total))
 #define MAM_FINITE(v) smfc_isfinite_f(v)
+#define MAM_FIRE_MIN 0
 
 /* x at the sample position num / den: lo + dx (num / den) */
 static smfc_real mam_point(const smfc_mam_system_f *fs, smfc_real num, smfc_real den)

@@ -32,6 +32,7 @@ static uint32_t shr_round(uint32_t v, unsigned s)
 #define MAM_AGG_SUM(fs, m, v) ((m) + shr_round((v), (fs)->agg_shift))
 #define MAM_HALF(acc, total) (2u * (acc) >= (total))
 #define MAM_FINITE(v) ((void)(v), 1)
+#define MAM_FIRE_MIN (SMFC_Q30_ONE >> 16)
 
 /* x at the sample position num / den: lo + dx num / den with one rounding. dx num / den =
  * P qn + P rn / den (num = qn den + rn, P = the raw dx) is taken exactly as an integer t plus

@@ -12,6 +12,9 @@
  *   MAM_AGG_SUM(fs, m, v) the sum aggregation (m + v / m + v 2^-agg_shift, rounded)
  *   MAM_HALF(acc, tot)  acc reached half of tot (acc >= 0.5 tot / 2 acc >= tot, exact)
  *   MAM_FINITE(v)       v is finite (always, in fixed point)
+ *   MAM_FIRE_MIN        the largest grade that does not fire (0 / 2^-16: below it the Q2.30
+ *                       rounding of the grades moves the centroid by more than 2^-15 of its
+ *                       span, so far tails give no_fire and flag 1, not a silent value)
  *   MAM_WSUM            a weighted sum of TSK rule outputs (smfc_real / int64_t, exact)
  *   mam_point(fs, num, den), mam_mid(y_l, y_r)
  *                       x at the sample position num / den; (y_l + y_r) / 2
@@ -111,13 +114,13 @@ static int all_finite(const MAM_T *v, unsigned n)
     return 1;
 }
 
-/* 1 when some value of v[0..n-1] is > 0 and (finite_too) every one is finite */
+/* 1 when some value of v[0..n-1] is > MAM_FIRE_MIN and (finite_too) every one is finite */
 static int fires(const MAM_T *v, unsigned n, int finite_too)
 {
     unsigned k;
     int any = 0;
     for (k = 0u; k < n; ++k) {
-        if (v[k] > (MAM_T)0) {
+        if (v[k] > (MAM_T)MAM_FIRE_MIN) {
             any = 1;
         }
     }

@@ -37,7 +37,7 @@
 #define SMFC_RUNTIME_H
 
 /* the version of this runtime's API (smfc_fmi/codegen/runtime_version.py RUNTIME_VERSION) */
-#define SMFC_RUNTIME_VERSION 1
+#define SMFC_RUNTIME_VERSION 2
 
 #include "smfc_config.h"
 #include "smfc_enums.h"

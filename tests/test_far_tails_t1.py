@@ -14,8 +14,9 @@ Bound (LSB of the output format), as test_fixed_point.py's _wavg_slack with the 
 firings: 1 + n (FIRING_LSB + depth TAIL_REL 2^30) span 2^(fy - 30) / (sum f / max f), depth the
 deepest tail z^2 = -log2 f of a firing (the Gaussian's coefficient has 30 significant bits).
 Not covered here (they keep their Q2.30 firings): rule bases with weights, NOT or OR
-(smfc_t1r_eval_q) and Mamdani systems; they return no_fire with the flag where every firing
-rounds to 0 (tested below for a weighted rule base: never a silent wrong value there).
+(smfc_t1r_eval_q), which return no_fire with the flag where every firing rounds to 0 (tested
+below for a weighted rule base: never a silent wrong value there), and Mamdani systems, which
+return it where every aggregated grade is at most 2^-16 (tested below).
 """
 
 from __future__ import annotations
@@ -142,3 +143,41 @@ def test_weighted_rules_flag_no_fire_in_the_tails(tmp_path) -> None:
     assert f == 1 and y == 0.125
     (yr, ), fr = ReferenceController(plan).step([1.0, 1.0])
     assert fr == 0 and yr == pytest.approx(1.0)
+
+
+MAM_OUT = {"NB": sf.Triangle(-2, -1, 0), "Z": sf.Triangle(-1, 0, 1), "PB": sf.Triangle(0, 1, 2)}
+MAM_TABLE = [["PB", "PB", "Z"], ["PB", "Z", "NB"], ["Z", "NB", "NB"]]
+
+
+@pytest.mark.parametrize("implication", ["min", "prod"])
+def test_mamdani_far_tails_are_flagged_or_bounded(implication: str) -> None:
+    """Mamdani systems keep their Q2.30 grades (no shared exponent): at the edges of the
+    declared ranges a q16.16 step either returns no_fire with flag 1 (every aggregated grade
+    at most 2^-16, MAM_FIRE_MIN of c_runtime/smfc_mam_q.c, where float64 still fires) or is
+    within 2^11 LSB of Q2.29, 3.8e-6 (measured 4 with min, 1,447 with prod); never a silent wrong value
+    (before MAM_FIRE_MIN, prod gave y = 0 for 0.021 at (-1, 0.3), min 5,592 LSB: every grade
+    a few LSB deep)."""
+    rules = [sf.Rule((a, b), MAM_TABLE[i][j])
+             for (i, a), (j, b) in itertools.product(enumerate("NZP"), enumerate("NZP"))]
+    m = sf.MamdaniSystem(f"m_{implication}", [_var("a"), _var("b")], rules, MAM_OUT,
+                         output_range=(-2, 2), implication=implication, tnorm=implication,
+                         no_fire=0.25)
+    c = sf.Controller(f"mam_tails_{implication}", 0.01)
+    a, b = c.input("a", range=(-1.0, 1.0)), c.input("b", range=(-1.0, 1.0))
+    c.output("y", c.signal("y", m(a, b)))
+    plan = c.lower()
+    q, ref = build_controller(plan, "q16.16"), ReferenceController(plan)
+    fy = formats(plan)["outputs"]["y"]["frac"]
+    assert fy == 29
+    worst, flagged = 0.0, 0
+    for x, y in itertools.product(EDGES, EDGES):
+        (yq,), f = q.step([x, y])
+        (yr,), fr = ref.step([x, y])
+        assert fr == 0  # float64 fires everywhere on the grid
+        if f & 1:
+            assert yq == 0.25
+            flagged += 1
+            continue
+        worst = max(worst, abs(yq - yr) * 2.0**fy)
+    assert worst <= 2.0**11, worst
+    assert flagged > 0

@@ -8,4 +8,4 @@ with ``#error``; bump both together whenever a runtime name, signature or table 
 from __future__ import annotations
 
 #: ``SMFC_RUNTIME_VERSION`` of c_runtime/smfc_runtime.h
-RUNTIME_VERSION = 1
+RUNTIME_VERSION = 2
