@@ -170,10 +170,10 @@ def _ante(mf: Any, weight: float = 1.0, when: Any = "A") -> sf.FuzzySystem:
                           [sf.Rule((when,), 1.0, weight=weight)])
 
 
-def _ante2(c: sf.Controller) -> sf.IT2FuzzySystem:
+def _ante2(c: sf.Controller, reducer: str = "bmm") -> sf.IT2FuzzySystem:
     m = c.state("m", 0.0, (-1.0, 1.0))
     return sf.IT2FuzzySystem("b", [sf.Variable("x", (-1.0, 1.0), {
-        "A": sf.IT2GaussianMean(m - 0.1, m + 0.1, 0.5)})], [sf.Rule(("A",), 1.0)], reducer="bmm")
+        "A": sf.IT2GaussianMean(m - 0.1, m + 0.1, 0.5)})], [sf.Rule(("A",), 1.0)], reducer=reducer)
 
 
 def _fel(c: sf.Controller, x: Any, **kw: Any) -> Any:
@@ -675,6 +675,7 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("ante_mf_plan", _c(lambda c, x: sf.Gaussian(c.state("m", 0.0, (-1, 1)), 0.5).lower()),
          r"^gaussian$"),
         ("ante_interval", _c(lambda c, x: _ante2(c).interval_left(x)), r"^fuzzy_system\[b\]\.interval_left$"),
+        ("ante_sorting_reducer", _c(lambda c, x: _ante2(c, "km")(x)), r"^fuzzy_system\[b\]\.reducer$"),
         ("ante_it2_grades", _c(lambda c, x: _ante2(c).grades(x)), r"^fuzzy_system\[b\]\.grades$"),
         ("ante_it2_strengths", _c(lambda c, x: _ante2(c).strengths(x)),
          r"^fuzzy_system\[b\]\.strengths$"),
