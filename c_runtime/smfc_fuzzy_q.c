@@ -127,25 +127,6 @@ smfc_q smfc_scaled_me_q(uint32_t m, uint32_t e, uint32_t scale)
     return e > 31u ? 0 : (smfc_q)((m + (1u << (e - 1u))) >> e);
 }
 
-/* y_r of rule r: the singleton, or the first-order row c0 + sum_j a_j x_j (tsk not NULL) */
-SMFC_INLINE smfc_q rule_output(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, unsigned r,
-                              const smfc_q *x)
-{
-    const smfc_q *row;
-    int64_t acc;
-    smfc_q yr;
-    unsigned j;
-    if (tsk == NULL) {
-        return fs->consequents[r];
-    }
-    row = &tsk->rows[r * (fs->n_inputs + 1u)];
-    acc = (int64_t)row[0] * ((int64_t)1 << SMFC_TSK_GUARD_Q);
-    for (j = 0u; j < fs->n_inputs; ++j) {
-        acc += smfc_round_shr_q((int64_t)row[1u + j] * x[j], tsk->sh[j]);
-    }
-    yr = smfc_narrow_q(smfc_round_shr_q(acc, SMFC_TSK_GUARD_Q));
-    return yr > tsk->lim ? tsk->lim : (yr < -tsk->lim ? -tsk->lim : yr);
-}
 
 /* ---- type-1 firings with a shared exponent (far Gaussian tails) ----
  * As the IT2 firings of smfc_fzx_q.c: every Gaussian grade is a mantissa and an exponent
@@ -210,7 +191,7 @@ SMFC_COLD unsigned smfc_t1_far_q(const smfc_t1_system_q *fs, const smfc_tsk_q *t
             if (f != NULL) {
                 f[r] = fr;
             }
-            num += (int64_t)fr * (int64_t)rule_output(fs, tsk, r, x);
+            num += (int64_t)fr * (int64_t)smfc_tsk_rule_output_q(fs, tsk, r, x);
             den += (int64_t)fr;
         }
         if (scale == 0xFFFFFFFFu) { /* no firing is non-zero even so */
@@ -321,7 +302,7 @@ unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const 
         if (f != NULL) {
             f[r] = fr;
         }
-        num += (int64_t)fr * (int64_t)rule_output(fs, tsk, r, x); /* 3.20, first order: c0 + a x */
+        num += (int64_t)fr * (int64_t)smfc_tsk_rule_output_q(fs, tsk, r, x); /* 3.20, first order: c0 + a x */
         den += (int64_t)fr;
     }
     if (!(den > 0)) {

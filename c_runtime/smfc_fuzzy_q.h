@@ -122,6 +122,27 @@ unsigned smfc_t1_tsk_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const 
 unsigned smfc_t1_far_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, const smfc_q *x,
                        smfc_q *f, smfc_q *y);
 
+/* TSK rule r's output: its singleton (tsk NULL), or the first-order row c0 + sum_j a_j x_j in
+ * the output format with SMFC_TSK_GUARD_Q guard bits, rounded once and clamped to +-lim */
+SMFC_INLINE smfc_q smfc_tsk_rule_output_q(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk,
+                                          unsigned r, const smfc_q *x)
+{
+    const smfc_q *row;
+    int64_t acc;
+    smfc_q y;
+    unsigned j;
+    if (tsk == NULL) {
+        return fs->consequents[r];
+    }
+    row = &tsk->rows[r * (fs->n_inputs + 1u)];
+    acc = (int64_t)row[0] * ((int64_t)1 << SMFC_TSK_GUARD_Q);
+    for (j = 0u; j < fs->n_inputs; ++j) {
+        acc += smfc_round_shr_q((int64_t)row[1u + j] * x[j], tsk->sh[j]);
+    }
+    y = smfc_narrow_q(smfc_round_shr_q(acc, SMFC_TSK_GUARD_Q));
+    return y > tsk->lim ? tsk->lim : (y < -tsk->lim ? -tsk->lim : y);
+}
+
 /*
  * Evaluate fs at x[] (each in its input's format) into *y (output format): y = sum(f_i y_i) /
  * sum(f_i) (3.20) with the rule outputs of tsk (first-order) when tsk is not NULL, else the

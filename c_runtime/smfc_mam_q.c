@@ -55,25 +55,11 @@ static smfc_q mam_mid(smfc_q y_l, smfc_q y_r)
     return (smfc_q)smfc_round_shr_q((int64_t)y_l + y_r, 1u);
 }
 
-/* TSK rule r's output: its singleton, or the first-order row c0 + sum_j a_j x_j in the output
- * format with SMFC_TSK_GUARD_Q guard bits, rounded once and clamped to +-lim (smfc_fuzzy_q.h) */
+/* TSK rule r's output (smfc_fuzzy_q.h) */
 static smfc_q mam_rule_output(const smfc_t1_system_q *fs, const smfc_tsk_q *tsk, unsigned r,
                               const smfc_q *x)
 {
-    const smfc_q *row;
-    int64_t acc;
-    smfc_q y;
-    unsigned j;
-    if (tsk == NULL) {
-        return fs->consequents[r];
-    }
-    row = &tsk->rows[r * (fs->n_inputs + 1u)];
-    acc = (int64_t)row[0] * ((int64_t)1 << SMFC_TSK_GUARD_Q);
-    for (j = 0u; j < fs->n_inputs; ++j) {
-        acc += smfc_round_shr_q((int64_t)row[1u + j] * x[j], tsk->sh[j]);
-    }
-    y = smfc_narrow_q(smfc_round_shr_q(acc, SMFC_TSK_GUARD_Q));
-    return y > tsk->lim ? tsk->lim : (y < -tsk->lim ? -tsk->lim : y);
+    return smfc_tsk_rule_output_q(fs, tsk, r, x);
 }
 
 static smfc_q mam_ratio(int64_t num, int64_t den)
