@@ -14,12 +14,10 @@ import re
 
 import numpy as np
 import pytest
-from conftest import ROOT, float32_worst_relative, load_example, lockstep
+from conftest import ROOT, fixed_worst_lsb, float32_worst_relative, load_example, numeric_builds
 
 import smfc_fmi as sf
 from smfc_fmi import DescriptionError
-from smfc_fmi.backends.fixed import formats, q_raw
-from smfc_fmi.build import cffi_build
 from smfc_fmi.build.fmu import build_controller_fmu
 from smfc_fmi.codegen import render_controller
 from smfc_fmi.reference import ReferenceController
@@ -161,13 +159,7 @@ def test_interval_consequents_use_their_midpoints() -> None:
 # -- C, per numeric ------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def builds(tmp_path_factory: pytest.TempPathFactory) -> dict:
-    root = tmp_path_factory.mktemp("adapt_builds")
-    return {n: cffi_build.build_controller(PLAN, n, build_root=root)
-            for n in ("float64", "float32", "q16.16")}
-
-
-def _lockstep(c, ins):
-    return lockstep(c, PLAN, ins)
+    return numeric_builds(PLAN, tmp_path_factory.mktemp("adapt_builds"))
 
 
 @pytest.mark.c
@@ -188,16 +180,7 @@ def test_float32_within_stated_bound(builds) -> None:
 
 @pytest.mark.c
 def test_fixed_point_within_stated_lsb(builds) -> None:
-    rep = formats(PLAN)
-    fin = [rep["inputs"][n]["frac"] for n in PLAN.names("inputs")]
-    fout = [rep["outputs"][n]["frac"] for n in PLAN.names("outputs")]
-    ins = [[q_raw(v, f) / 2.0**f for v, f in zip(u, fin)] for u in _inputs(STEPS)]
-    names = PLAN.names("outputs")
-    worst = dict.fromkeys(names, 0.0)
-    for (y, f), (yr, fr) in _lockstep(builds["q16.16"], ins):
-        assert f == fr
-        for n, a, b, fo in zip(names, y, yr, fout):
-            worst[n] = max(worst[n], abs(a - b) * 2.0**fo)
+    worst = fixed_worst_lsb(builds["q16.16"], PLAN, _inputs(STEPS))
     bad = {n: (w, Q_LSB[n]) for n, w in worst.items() if w > Q_LSB[n]}
     assert not bad, bad
     assert worst["u1"] > 1.0, worst  # the states accumulate rounding: the bound is not vacuous

@@ -12,10 +12,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT, float32_worst_relative, load_example, lockstep
+from conftest import ROOT, fixed_worst_lsb, float32_worst_relative, load_example, lockstep
 
 import smfc_fmi as sf
-from smfc_fmi.backends.fixed import formats, q_raw
 from smfc_fmi.build import cffi_build
 from smfc_fmi.reference import ReferenceController
 from smfc_fmi.sim.loop import Trajectory
@@ -298,16 +297,7 @@ def test_every_block_float32_within_stated_bound(builds) -> None:
 
 @pytest.mark.c
 def test_every_block_fixed_point_within_stated_lsb(builds) -> None:
-    rep = formats(EVERY)
-    fin = [rep["inputs"][n]["frac"] for n in EVERY.names("inputs")]
-    fout = [rep["outputs"][n]["frac"] for n in EVERY.names("outputs")]
-    ins = [[q_raw(v, f) / 2.0**f for v, f in zip(u, fin)] for u in _random_inputs(400)]
-    names = EVERY.names("outputs")
-    worst = dict.fromkeys(names, 0.0)
-    for (y, f), (yr, fr) in lockstep(builds["q16.16"], EVERY, ins):
-        assert f == fr
-        for n, a, b, fo in zip(names, y, yr, fout):
-            worst[n] = max(worst[n], abs(a - b) * 2.0**fo)
+    worst = fixed_worst_lsb(builds["q16.16"], EVERY, _random_inputs(400))
     bad = {n: (w, Q_LSB[n]) for n, w in worst.items() if w > Q_LSB[n]}
     assert not bad, bad
     assert worst["u"] > 64.0, worst  # the states accumulate rounding: the bound is not vacuous

@@ -22,11 +22,11 @@ import random
 
 import numpy as np
 import pytest
-from conftest import ROOT, float32_worst_relative, load_example, lockstep
+from conftest import ROOT, fixed_worst_lsb, float32_worst_relative, load_example, lockstep
 
 import smfc_fmi as sf
 from smfc_fmi import DescriptionError
-from smfc_fmi.backends.fixed import formats, q_raw
+from smfc_fmi.backends.fixed import formats
 from smfc_fmi.build import cffi_build
 from smfc_fmi.build.fmu import build_controller_fmu, controller_variables
 from smfc_fmi.codegen import render_controller
@@ -216,16 +216,8 @@ def test_float32_within_stated_bound(builds) -> None:
 @pytest.mark.c
 def test_fixed_point_within_stated_lsb(builds) -> None:
     rep = formats(PLAN)
-    fin = [rep["inputs"][n]["frac"] for n in PLAN.names("inputs")]
-    fout = [rep["outputs"][n]["frac"] for n in PLAN.names("outputs")]
     assert rep["states"]["w[2]"]["frac"] == 30 and rep["inputs"]["x[1]"]["frac"] == 29
-    ins = [[q_raw(v, f) / 2.0**f for v, f in zip(u, fin)] for u in _inputs(STEPS)]
-    names = PLAN.names("outputs")
-    worst = dict.fromkeys(names, 0.0)
-    for (y, f), (yr, fr) in _lockstep(builds["q16.16"], ins):
-        assert f == fr
-        for n, a, b, fo in zip(names, y, yr, fout):
-            worst[n] = max(worst[n], abs(a - b) * 2.0**fo)
+    worst = fixed_worst_lsb(builds["q16.16"], PLAN, _inputs(STEPS))
     bad = {n: (w, Q_LSB[n]) for n, w in worst.items() if w > Q_LSB[n]}
     assert not bad, bad
     assert worst["w_out[2]"] > 4.0  # the states do accumulate: the bound is not vacuous
