@@ -77,9 +77,8 @@ def frac_for(lo: float, hi: float, floor: int = DEFAULT_FRAC) -> int:
         return DEFAULT_FRAC
     if r == 0.0:
         return MAX_FRAC
-    m = math.ceil(math.log2(r))
-    if 2.0 ** (m - 1) >= r:  # guard log2 rounding at powers of two
-        m -= 1
+    f, e = math.frexp(r)  # r = f 2^e, 1/2 <= f < 1: ceil(log2 r) exactly (log2 rounds)
+    m = e - 1 if f == 0.5 else e
     return max(floor, min(MAX_FRAC, 30 - m))
 
 
