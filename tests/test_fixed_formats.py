@@ -31,6 +31,9 @@ def test_frac_for_is_exact_around_every_power_of_two() -> None:
         assert frac_for(-1.5 * p, 0.0) == above, k
     assert frac_for(0.0, 2.0 + 2.0**-51) == 28 and frac_for(-(2.0 + 2.0**-51), 2.0) == 28
     assert frac_for(0.0, 1e-300) == 30 and frac_for(0.0, 1e300) == 16
+    assert frac_for(-0.0, 0.0) == 30 and frac_for(0.0, 5e-324) == 30
+    assert frac_for(float("-inf"), 0.0) == 16
+    assert frac_for(0.0, 1e300, floor=20) == 20 and frac_for(0.0, 3.0, floor=20) == 28
 
 
 def test_frac_for_range_always_fits_with_a_bit_to_spare() -> None:

@@ -75,10 +75,8 @@ def frac_for(lo: float, hi: float, floor: int = DEFAULT_FRAC) -> int:
     r = max(abs(lo), abs(hi))
     if not math.isfinite(r):
         return DEFAULT_FRAC
-    if r == 0.0:
-        return MAX_FRAC
-    f, e = math.frexp(r)  # r = f 2^e, 1/2 <= f < 1: ceil(log2 r) exactly (log2 rounds)
-    m = e - 1 if f == 0.5 else e
+    f, e = math.frexp(r)  # r = f 2^e, 1/2 <= f < 1: ceil(log2 r) exactly (log2 rounds);
+    m = e - 1 if f == 0.5 else e  # r = 0: f = e = 0, hence MAX_FRAC
     return max(floor, min(MAX_FRAC, 30 - m))
 
 
