@@ -9,6 +9,7 @@ exact; pow 1.7e-6 of 2^-17 relative."""
 
 from __future__ import annotations
 
+import hashlib
 import math
 from collections.abc import Callable, Iterable
 
@@ -218,3 +219,37 @@ def test_pow_relative_bound_and_specials(m) -> None:
     for x, y in ((-2.0, 2.0), (-TINY, 0.5), (NAN, 1.0), (NAN, -1.0), (NAN, -2.5), (2.0, NAN),
                  (0.0, NAN), (-INF, 2.0)):
         assert math.isnan(m.smfc_pow_f32(x, y)), (x, y)
+
+
+#: sha256 (first 16 hex digits) of the output bits of each function on DIGEST_INPUTS: the bits
+#: are the same on every compiler and target (test_runtime_api), so any change of a value
+#: shows here. A deliberate change of the math re-records them (the failure prints the new one).
+DIGESTS = {
+    "exp": "0355cca409d28887", "sin": "8f95d1ae27dbc64b", "cos": "9fbf2d97bf14cdaa",
+    "tanh": "1369d140667df7bd", "sqrt": "abf6d71343d33fde", "log": "3ed9f6d44408cfa7",
+    "log2": "97018c21851580a1", "atan2": "4f0ee5e392eabacf", "floor": "a2b8b053f44f6f7c",
+    "pow": "173d495d6f78718d",
+}
+
+
+def _digest_inputs(name: str) -> list[tuple[float, ...]]:
+    """Deterministic arguments: random bit patterns of both signs (every exponent), the
+    function's main range, and the specials."""
+    rng = np.random.default_rng(int.from_bytes(name.encode(), "little") % 2**32)
+    pos = rng.integers(0, 0x7F800001, 3000, dtype=np.uint32)
+    pats = np.concatenate([pos, pos[:1500] | np.uint32(0x80000000)]).view(np.float32)
+    main = rng.uniform(-100.0, 100.0, 3000).astype(np.float32)
+    xs = [float(v) for v in np.concatenate([pats, main])] + [0.0, -0.0, NAN, INF, -INF, TINY]
+    if name in ("atan2", "pow"):
+        ys = [float(v) for v in np.abs(rng.uniform(-8.0, 8.0, len(xs))).astype(np.float32)]
+        return list(zip(xs, ys)) if name == "atan2" else [(abs(x), y - 4.0) for x, y in zip(xs, ys)]
+    return [(x,) for x in xs]
+
+
+@pytest.mark.parametrize("name", FUNCTIONS)
+def test_output_bits_are_recorded(m, name: str) -> None:
+    fn = getattr(m, f"smfc_{name}_f32")
+    out = np.array([fn(*a) for a in _digest_inputs(name)], dtype=np.float32)
+    out[np.isnan(out)] = np.float32(NAN)  # one NaN: the payload is not specified
+    got = hashlib.sha256(out.tobytes()).hexdigest()[:16]
+    assert got == DIGESTS.get(name), f"{name}: {got}"

@@ -14,6 +14,7 @@ system at the limit evaluates, one beyond gives the no-fire flag and no_fire."""
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Sequence
 from typing import Any
 
@@ -191,3 +192,21 @@ def test_unknown_mf_kind_grades_zero(rts) -> None:
     for rt in rts.values():
         mf = rt.ffi.new("smfc_mf_f *", {"kind": 99, "p": [0.0, 1.0, 1.0, 1.0]})
         assert rt.lib.smfc_mf_eval_f(mf, 0.5) == 0.0
+
+
+def test_float64_grades_have_the_reference_bits(rts) -> None:
+    """Every kind through smfc_mf_eval_f, signed zeros included: at x = -0 an MF starting at
+    a = 0 grades (x - a) k = -0, which the clip keeps (the reference's bits)."""
+    rt = rts["float64"]
+    mfs = [sf.Trapezoid(0.0, 0.5, 1.0, 2.0), sf.RightShoulder(0.0, 1.0), sf.LeftShoulder(-1.0, 0.0),
+           sf.Triangle(0.0, 1.0, 2.0), sf.Gaussian(0.0, 0.5), sf.Bell(1.0, 1.5, 0.0),
+           sf.Sigmoid(2.0, 0.0)]
+    xs = [0.0, -0.0, 1e-300, -1e-300, 0.5, -0.5, 1.0, 2.0, -2.0, 3.0]
+    for mf in mfs:
+        low = mf.lower()
+        cmf = rt.ffi.new("smfc_mf_f *", {"kind": getattr(rt.lib, catalog.MF_KINDS[low.kind].enum),
+                                       "p": list(low.coeffs) + [0.0] * (4 - len(low.coeffs))})
+        for x in xs:
+            got, want = rt.lib.smfc_mf_eval_f(cmf, x), catalog.mf_grade(low.kind, low.coeffs, x)
+            assert struct.pack("<d", got) == struct.pack("<d", want), (mf, x, got, want)
+    assert math.copysign(1.0, catalog.mf_grade("rshoulder", (0.0, 1.0), -0.0)) == -1.0
