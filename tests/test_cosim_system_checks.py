@@ -43,3 +43,13 @@ def test_no_signal_slot_refused(mod) -> None:
     n, res, _ = _run(mod, sys_)
     assert n == 0 and res.status == mod.lib.SMFC_CM_INVALID
     assert mod.ffi.string(res.message) == b"invalid system: step size or signal count"
+
+
+@pytest.mark.parametrize("kind", ["SMFC_CM_GET", "SMFC_CM_SET", "SMFC_CM_STEP"])
+def test_operation_on_a_missing_component_refused(mod, kind: str) -> None:
+    """Component 0 is declared but its FMU pointer is NULL: refused before any call."""
+    sys_, _keep = _system(mod, [mod.ffi.NULL], [(getattr(mod.lib, kind), 0, 0, 1),
+                                                (mod.lib.SMFC_CM_RECORD, 0, 0, 0)])
+    n, res, _ = _run(mod, sys_)
+    assert n == 0 and res.status == mod.lib.SMFC_CM_INVALID
+    assert mod.ffi.string(res.message) == b"invalid system: operation 0"
