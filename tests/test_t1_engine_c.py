@@ -14,8 +14,10 @@ system at the limit evaluates, one beyond gives the no-fire flag and no_fire."""
 from __future__ import annotations
 
 import math
+import shutil
 import struct
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -23,9 +25,10 @@ import pytest
 import smfc_fmi as sf
 from smfc_fmi import catalog
 from smfc_fmi.backends import FLOAT_NUMERICS
-from smfc_fmi.build.cffi_build import build_runtime
+from smfc_fmi.build.cffi_build import build_executable, build_runtime, replay
 from smfc_fmi.codegen.render import SMFC_MAX_INPUTS, SMFC_MAX_MFS_PER_INPUT
-from smfc_fmi.plan import FuzzySystem
+from smfc_fmi.plan import FuzzySystem, Plan
+from smfc_fmi.reference import ReferenceController
 from smfc_fmi.reference.fuzzy import T1System
 
 pytestmark = pytest.mark.c
@@ -85,8 +88,8 @@ class Table:
         return y[0], flags, [f[r] for r in range(self.n_rules)]
 
 
-def _systems() -> dict[str, FuzzySystem]:
-    """Three lowered systems: singletons with the product and with the minimum (rules with
+def _systems() -> Plan:
+    """A controller of three systems: singletons with the product and with the minimum (rules with
     "any" antecedents) and first-order TSK rows; every support is compact but the Gaussian's."""
     e = sf.Variable("e", (-2.0, 2.0), {"N": sf.LeftShoulder(-1.0, -0.2), "Z": sf.Triangle(-0.8, 0.0, 0.8),
                                        "P": sf.Trapezoid(0.1, 0.6, 1.0, 1.5)})
@@ -101,10 +104,11 @@ def _systems() -> dict[str, FuzzySystem]:
     for name, tnorm, rs in (("prod", "prod", rules), ("mini", "min", rules), ("tsk", "prod", lin)):
         fs = sf.FuzzySystem(name, [e, d], rs, tnorm=tnorm, no_fire=NO_FIRE)
         c.output(name, c.signal(name, fs(a, b)))
-    return {fs.name: fs for fs in c.lower().fuzzy_systems}
+    return c.lower()
 
 
-SYSTEMS = _systems()
+PLAN = _systems()
+SYSTEMS = {fs.name: fs for fs in PLAN.fuzzy_systems}
 GRID = [-2.2 + 0.0625 * i for i in range(71)]  # hits support edges exactly (den == 0 there)
 POINTS = [(x, y) for x in GRID for y in GRID] + [(math.nan, 0.0), (0.0, math.nan),
                                                (math.inf, 0.0), (-math.inf, -math.inf)]
@@ -210,3 +214,20 @@ def test_float64_grades_have_the_reference_bits(rts) -> None:
             got, want = rt.lib.smfc_mf_eval_f(cmf, x), catalog.mf_grade(low.kind, low.coeffs, x)
             assert struct.pack("<d", got) == struct.pack("<d", want), (mf, x, got, want)
     assert math.copysign(1.0, catalog.mf_grade("rshoulder", (0.0, 1.0), -0.0)) == -1.0
+
+
+def test_engine_step_is_clean_under_the_sanitizers(tmp_path: Path) -> None:
+    """The generated step of the three systems (the first-order one through smfc_t1_eval_f,
+    its MF tables static const arrays): no read past a table under ASan/UBSan, and the
+    reference's outputs and flags bit for bit."""
+    if shutil.which("gcc") is None:
+        pytest.fail("gcc is needed for the sanitizer build")
+    exe = build_executable(PLAN, "float64", tmp_path, cc="gcc", sanitize=True)
+    rows = [list(p) for p in POINTS[::23]]
+    outs, flags, err = replay(exe, rows, env={"ASAN_OPTIONS": "detect_leaks=1:abort_on_error=1",
+                                              "UBSAN_OPTIONS": "print_stacktrace=1:halt_on_error=1"})
+    assert err == ""
+    ref = ReferenceController(PLAN)
+    for row, y, fl in zip(rows, outs, flags):
+        want, want_fl = ref.step(row)
+        assert fl == want_fl and struct.pack("<3d", *y) == struct.pack("<3d", *want), (row, y, want)
