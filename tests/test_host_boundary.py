@@ -1,7 +1,8 @@
 """The host side of a generated controller (templates/controller/host.c.j2, main.c.j2): a q16.16
 step fed a NaN or an infinite double flags FLAG_NONFINITE and steps on its saturated Q value
 (NaN as 0) -- README "Step semantics"; and the stand-alone replay driver main_NAME FILE prints
-one row per input row, numbered from step 0, and names the step of an incomplete row."""
+one row per input row, numbered from step 0, names the step of an incomplete row and
+refuses a file it cannot open (exit status 1)."""
 
 from __future__ import annotations
 
@@ -59,3 +60,10 @@ def test_replay_driver_rows(tmp_path: Path) -> None:
     assert proc.returncode == 1
     assert len(proc.stdout.splitlines()) == 2
     assert proc.stderr == "main_hostb: step 2: incomplete input row\n"
+    empty = tmp_path / "empty.txt"
+    empty.write_text("")
+    proc = subprocess.run([str(exe), str(empty)], capture_output=True, text=True)
+    assert (proc.returncode, proc.stdout, proc.stderr) == (0, "", "")
+    missing = tmp_path / "missing.txt"
+    proc = subprocess.run([str(exe), str(missing)], capture_output=True, text=True)
+    assert (proc.returncode, proc.stdout, proc.stderr) == (1, "", f"main_hostb: cannot open {missing}\n")
