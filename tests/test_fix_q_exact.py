@@ -1,0 +1,138 @@
+"""Fixed-point runtime blocks bit-exact against Python integer oracles over their whole range,
+and the type-1 Q2.30 loops at a firing sum of one LSB.
+
+* smfc_atan2_q: the vectoring CORDIC of c_runtime/smfc_fix.c (both operands aligned, a half
+  turn for x < 0, normalised so that the larger magnitude has its top bit at 2^60, 34
+  rotations by atan(2^-i) in Q40 with floor shifts, rounded half up to fr bits), its angle
+  table computed here from mpmath, on operands of every magnitude 2^0 .. 2^31 and every
+  alignment; it is also exactly invariant under a common power-of-two scale of x and y, and
+  within its stated 0.7 LSB of mpmath (tests/test_expressions.py) at every magnitude;
+* smfc_t1_wavg_q / smfc_t1_tsk_q: a sum of firings of exactly 1 LSB (2^-30) is a firing: the
+  weighted average is the rule's own output, no no_fire.
+"""
+
+from __future__ import annotations
+
+import random
+
+import mpmath
+import pytest
+from test_rounding_ties import T1
+
+from smfc_fmi.build import cffi_build
+
+pytestmark = pytest.mark.c
+
+QMAX = 2**31 - 1
+ONE = 1 << 30
+FAR_BIT = 0x100
+ATAN2_LSB = 0.7
+mpmath.mp.prec = 120
+#: round(atan(2^-i) 2^40), i = 0..33, and round(pi 2^40)
+ATAN_Q40 = [int(mpmath.nint(mpmath.atan(mpmath.mpf(2) ** -i) * 2**40)) for i in range(34)]
+PI_Q40 = int(mpmath.nint(mpmath.pi * 2**40))
+
+
+def round_shr(v: int, s: int) -> int:
+    return (v + (1 << (s - 1))) >> s if s > 0 else v
+
+
+def atan2_oracle(y: int, ly: int, x: int, lx: int, fr: int) -> int:
+    vx, vy, z = x << lx, y << ly, 0
+    if vx == 0 and vy == 0:
+        return 0
+    if vx < 0:
+        z = PI_Q40 if vy >= 0 else -PI_Q40
+        vx, vy = -vx, -vy
+    s = 61 - (vx | abs(vy)).bit_length()
+    vx, vy = vx << s, vy << s
+    for i in range(34):
+        dx, dy = vy >> i, vx >> i  # Python's >> is the floor
+        if vy > 0:
+            vx, vy, z = vx + dx, vy - dy, z + ATAN_Q40[i]
+        else:
+            vx, vy, z = vx - dx, vy + dy, z - ATAN_Q40[i]
+    return max(-QMAX, min(QMAX, round_shr(z, 40 - fr)))
+
+
+@pytest.fixture(scope="module")
+def fix():
+    names = ("smfc_runtime.h", "smfc_enums.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h",
+             "smfc_fuzzy_q.c")
+    return cffi_build.build_runtime_module("fix_exact", "q16.16", names,
+                                           cffi_build.fix_cdef(("smfc_atan2_q",)),
+                                           ["smfc_fuzzy_q.h"],
+                                           build_root=cffi_build.cache_root())
+
+
+def _operand(rng: random.Random, bits: int) -> int:
+    """A raw value of magnitude 2^(bits - 1) .. 2^bits - 1 (0 for bits 0), either sign."""
+    v = 0 if bits == 0 else rng.randint(1 << (bits - 1), (1 << bits) - 1)
+    return min(v, QMAX) * rng.choice((1, -1))
+
+
+def test_atan2_q_bit_exact_at_every_magnitude_and_alignment(fix) -> None:
+    L = fix.lib
+    rng = random.Random(21)
+    n = 0
+    for by in range(32):
+        for bx in range(32):
+            for _ in range(3):
+                y, x = _operand(rng, by), _operand(rng, bx)
+                ly, lx = rng.randint(0, 30), rng.randint(0, 30)
+                fr = rng.randint(16, 30)
+                assert L.smfc_atan2_q(y, ly, x, lx, fr) == atan2_oracle(y, ly, x, lx, fr), \
+                    (y, ly, x, lx, fr)
+                n += 1
+    # the table: for i >= 14 the C uses 2^(40 - i), equal to the rounded angle
+    assert ATAN_Q40[14:] == [1 << (40 - i) for i in range(14, 34)]
+    assert n == 3 * 32 * 32
+
+
+def test_atan2_q_scale_invariant_and_within_bound_at_every_magnitude(fix) -> None:
+    """atan2(y 2^s, x 2^s) == atan2(y, x) bit for bit (the normalisation removes any common
+    power of two), and |error| <= 0.7 LSB against mpmath, for operands from 1 LSB up."""
+    L = fix.lib
+    rng = random.Random(22)
+    worst = 0.0
+    for bits in range(1, 32):
+        for _ in range(12):
+            y, x = _operand(rng, rng.randint(0, bits)), _operand(rng, bits)
+            fr = 28
+            got = L.smfc_atan2_q(y, 0, x, 0, fr)
+            want = mpmath.atan2(y, x) * 2**fr
+            worst = max(worst, abs(got - float(want)))
+            for s in range(0, 31 - bits + 1, 5):
+                assert L.smfc_atan2_q(y * 2**s, 0, x * 2**s, 0, fr) == got, (y, x, s)
+                assert L.smfc_atan2_q(y, s, x, s, fr) == got, (y, x, s)
+    assert worst <= ATAN2_LSB, worst
+    assert L.smfc_atan2_q(1, 0, 1, 0, 30) == round(float(mpmath.pi / 4 * 2**30))
+    assert L.smfc_atan2_q(1, 0, 0, 0, 29) == round(float(mpmath.pi / 2 * 2**29))
+    assert L.smfc_atan2_q(-1, 0, 0, 0, 29) == -round(float(mpmath.pi / 2 * 2**29))
+
+
+# -- type-1 Q2.30 loops: a sum of firings of one LSB ------------------------------------------
+@pytest.mark.parametrize("c", [QMAX, -QMAX, 12345, 0])
+def test_weighted_average_of_a_single_one_lsb_firing(qrt, c: int) -> None:
+    """grade = x (right shoulder a = 0, k = 1, sh = 0) at x = 1: firing 2^-30, sum(f) = 1 LSB;
+    y = (f c) / f = c exactly, no no_fire (flag 0 once the internal far-tail bit is masked)."""
+    t = T1(qrt, [[(0, 1, 0)]], [[0]], [c])
+    assert t.wavg([1]) == (0, c)
+    assert t.tsk_eval([1]) == (0, c, [1])
+    t2 = T1(qrt, [[(0, 1, 0)], [(0, 1, 0)]], [[0, -1], [-1, 0]], [c, 0])  # two firings of 1 LSB
+    assert t2.wavg([1, 0]) == (0, c)
+    assert t2.wavg([0, 1]) == (0, 0)
+    assert t2.wavg([0, 0]) == (1, 12345)  # sum(f) = 0: no_fire, flag 1
+    assert t2.tsk_eval([0, 0]) == (1, 12345, [0, 0])
+
+
+def test_far_tail_bit_exactly_below_a_firing_sum_of_one_half(qrt) -> None:
+    """The loops add SMFC_T1_FAR_Q (smfc_t1_eval_q then recomputes with a shared exponent)
+    exactly when sum(f) < 1/2: 2^29 - 1 LSB sets it, 2^29 does not; the value is the same."""
+    ffi, lib = qrt.ffi, qrt.lib
+    t = T1(qrt, [[(0, 1, 0)]], [[0]], [777])
+    y, f = ffi.new("smfc_q *"), ffi.new("smfc_q[]", 1)
+    for x, bit in ((ONE // 2, 0), (ONE // 2 - 1, FAR_BIT), (1, FAR_BIT), (ONE, 0)):
+        assert lib.smfc_t1_wavg_q(t.fs, [x], y) == bit and y[0] == 777, x
+        assert lib.smfc_t1_tsk_q(t.fs, ffi.NULL, [x], f, y) == bit and y[0] == 777, x
+        assert f[0] == x
