@@ -7,13 +7,19 @@ and the type-1 Q2.30 loops at a firing sum of one LSB.
   table computed here from mpmath, on operands of every magnitude 2^0 .. 2^31 and every
   alignment; it is also exactly invariant under a common power-of-two scale of x and y, and
   within its stated 0.7 LSB of mpmath (tests/test_expressions.py) at every magnitude;
+* smfc_sin_q / smfc_cos_q: the angle to a binary angle (turns 2^32, rounded, from 2^62 / (2 pi)
+  split in two 32-bit halves), the octant reduction and the Taylor polynomials of sin and cos
+  in Q31 with coefficients round(2^31 / n!) (computed here), at every input format and over
+  the whole input range;
 * smfc_t1_wavg_q / smfc_t1_tsk_q: a sum of firings of exactly 1 LSB (2^-30) is a firing: the
   weighted average is the rule's own output, no no_fire.
 """
 
 from __future__ import annotations
 
+import math
 import random
+from fractions import Fraction
 
 import mpmath
 import pytest
@@ -55,12 +61,63 @@ def atan2_oracle(y: int, ly: int, x: int, lx: int, fr: int) -> int:
     return max(-QMAX, min(QMAX, round_shr(z, 40 - fr)))
 
 
+# -- sin / cos -----------------------------------------------------------------------------
+TURN = mpmath.mpf(2) ** 62 / (2 * mpmath.pi)
+TURN_Q34 = int(mpmath.nint(TURN / 2**28))
+TURN_HI, TURN_LO = divmod(int(mpmath.nint(TURN)), 1 << 32)
+PIO2_Q31 = int(mpmath.nint(mpmath.pi / 2 * 2**31))
+SIN_C = [round(Fraction(2**31, math.factorial(n))) for n in (11, 9, 7, 5, 3, 1)]
+COS_C = [round(Fraction(2**31, math.factorial(n))) for n in (10, 8, 6, 4, 2, 0)]
+
+
+def mulq31(a: int, b: int) -> int:
+    return (a * b + (1 << 30)) >> 31
+
+
+def binary_angle(a: int, fa: int) -> int:
+    """a 2^-fa radians in turns 2^32, modulo 2^32, rounded half up."""
+    if fa < 3:
+        return round_shr(a * TURN_Q34, fa + 2) % 2**32
+    h = a * TURN_HI + ((a * TURN_LO) >> 32)
+    return round_shr(h, fa - 2) % 2**32
+
+
+def sin_bam(b: int) -> int:
+    quadrant, p = b >> 30, b & (ONE - 1)
+    if quadrant & 1:
+        p = ONE - p
+    cos = p > ONE // 2
+    r = (((ONE - p) if cos else p) * PIO2_Q31 + (1 << 29)) >> 30  # the angle, Q31
+    z = mulq31(r, r)
+    coeffs = COS_C if cos else SIN_C
+    h = coeffs[0]
+    for c in coeffs[1:]:
+        h = c - mulq31(z, h)
+    v = (h + 1) >> 1 if cos else (r * h + (1 << 31)) >> 32
+    return -v if quadrant & 2 else v
+
+
+def test_sin_cos_q_bit_exact_over_the_range_of_every_format(fix) -> None:
+    L = fix.lib
+    rng = random.Random(23)
+    for fa in range(0, 31):
+        xs = [0, 1, -1, QMAX, -QMAX] + [rng.randint(-QMAX, QMAX) >> rng.randint(0, 31)
+                                        for _ in range(300)]
+        for a in xs:
+            b = binary_angle(a, fa)
+            assert L.smfc_sin_q(a, fa) == sin_bam(b), (a, fa)
+            assert L.smfc_cos_q(a, fa) == sin_bam((b + ONE) % 2**32), (a, fa)
+    # the binary angle itself: quarter turns land on the axes exactly
+    assert [sin_bam(k << 30) for k in range(4)] == [0, ONE, 0, -ONE]
+    assert TURN_Q34 == int(mpmath.nint(2**34 / (2 * mpmath.pi)))
+
+
 @pytest.fixture(scope="module")
 def fix():
     names = ("smfc_runtime.h", "smfc_enums.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h",
              "smfc_fuzzy_q.c")
     return cffi_build.build_runtime_module("fix_exact", "q16.16", names,
-                                           cffi_build.fix_cdef(("smfc_atan2_q",)),
+                                           cffi_build.fix_cdef(("smfc_atan2_q", "smfc_sin_q", "smfc_cos_q")),
                                            ["smfc_fuzzy_q.h"],
                                            build_root=cffi_build.cache_root())
 

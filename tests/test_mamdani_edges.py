@@ -15,9 +15,11 @@ import math
 from fractions import Fraction
 
 import pytest
+from conftest import Q_RUNTIME_FILES, Q_RUNTIME_STRUCTS
 
 import smfc_fmi as sf
 from smfc_fmi.backends.fixed import formats
+from smfc_fmi.build import cffi_build
 from smfc_fmi.build.cffi_build import build_executable, replay
 
 pytestmark = pytest.mark.c
@@ -152,3 +154,63 @@ def test_outputs_at_the_range_edges_against_the_exact_oracle(runs, numeric: str)
                 assert err <= Fraction(1, 2), (name, x, got, float(want), float(err))
     if numeric == "q16.16":
         assert worst > 0.0  # some centroid (61/7) is not on the grid: the bound is not vacuous
+
+
+# -- the C input checks of the Q Mamdani and rule-semantics entry points -----------------------
+MAM_CDEF = """
+typedef enum { SMFC_SNORM_MAX, SMFC_SNORM_PROBOR, ... } smfc_snorm;
+typedef enum { SMFC_IMP_MIN, SMFC_IMP_PROD, ... } smfc_implication;
+typedef enum { SMFC_AGG_MAX, SMFC_AGG_SUM, SMFC_AGG_PROBOR, ... } smfc_aggregation;
+typedef enum { SMFC_DEFUZZ_CENTROID, SMFC_DEFUZZ_BISECTOR, SMFC_DEFUZZ_MOM, SMFC_DEFUZZ_SOM,
+               SMFC_DEFUZZ_LOM, ... } smfc_defuzz;
+typedef struct { const unsigned char *is_or; const smfc_q *weights; smfc_snorm snorm; } smfc_rules_q;
+typedef struct { unsigned n_inputs; const smfc_it2_input_q *inputs; unsigned n_rules;
+    const signed char *antecedents; const unsigned char *consequents; smfc_tnorm tnorm;
+    smfc_rules_q rules; smfc_implication implication; smfc_aggregation aggregation;
+    unsigned n_samples; const smfc_q *out_lo; const smfc_q *out_hi; smfc_q lo; smfc_q dx;
+    unsigned dx_sh; const smfc_q *points; smfc_defuzz defuzz; smfc_tr_method reducer; smfc_q q;
+    smfc_q no_fire; unsigned agg_shift; ...; } smfc_mam_system_q;
+typedef struct { smfc_q *g_lo; smfc_q *g_hi; smfc_q *f_lo; smfc_q *f_hi; smfc_q *mu_lo;
+    smfc_q *mu_hi; smfc_tr_slot_q *work; } smfc_mam_work_q;
+"""
+
+
+@pytest.fixture(scope="module")
+def mam_q():
+    cdef = (cffi_build.fix_cdef(()) + Q_RUNTIME_STRUCTS + MAM_CDEF
+            + cffi_build.prototypes("smfc_mam_q.h", ["smfc_mam_eval_q", "smfc_t1r_eval_q"]))
+    names = (*Q_RUNTIME_FILES, "smfc_mam_q.h", "smfc_mam_shared.h", "smfc_mam_q.c")
+    return cffi_build.build_runtime_module("mam_q", "q16.16", names, cdef, ["smfc_mam_q.h"],
+                                           build_root=cffi_build.cache_root())
+
+
+def test_q_mamdani_and_rule_systems_at_the_input_limit(mam_q) -> None:
+    """SMFC_MAX_INPUTS = 4 inputs are evaluated; 5 give no_fire and flag 1 (the grade offsets
+    are a 4-entry buffer: never written past). Every input: one MF, grade = x (raw Q2.30)."""
+    ffi, lib = mam_q.ffi, mam_q.lib
+    mf = ffi.new("smfc_mf_q[1]", [{"kind": lib.SMFC_MF_RSHOULDER, "p": [0, 1, 0, 0], "sh": [0, 0]}])
+    inputs = ffi.new("smfc_t1_input_q[5]", [{"mfs": mf, "n_mfs": 1}] * 5)
+    ante = ffi.new("signed char[5]", [0] * 5)
+    cons = ffi.new("unsigned char[1]", [0])
+    out = ffi.new("smfc_q[2]", [1 << 30, 1 << 29])  # grades 1, 1/2 at x_0 = 0, x_1 = 8
+    bufs = [ffi.new("smfc_q[8]") for _ in range(6)]
+    work = ffi.new("smfc_mam_work_q *", {"g_lo": bufs[0], "g_hi": bufs[1], "f_lo": bufs[2],
+                                         "f_hi": bufs[3], "mu_lo": bufs[4], "mu_hi": bufs[5]})
+    t1_cons = ffi.new("smfc_q[1]", [4000])
+    rules = ffi.new("smfc_rules_q *", {"snorm": lib.SMFC_SNORM_MAX})
+    y = ffi.new("smfc_q *")
+    for n_in, ok in ((4, True), (5, False)):
+        fs = ffi.new("smfc_mam_system_q *", {
+            "n_inputs": n_in, "inputs": inputs, "n_rules": 1, "antecedents": ante,
+            "consequents": cons, "tnorm": lib.SMFC_TNORM_MIN, "rules": rules[0],
+            "implication": lib.SMFC_IMP_MIN, "aggregation": lib.SMFC_AGG_MAX, "n_samples": 2,
+            "out_lo": out, "out_hi": out, "lo": 0, "dx": 8 << 4, "dx_sh": 4,
+            "defuzz": lib.SMFC_DEFUZZ_CENTROID, "no_fire": 99})
+        flag = lib.smfc_mam_eval_q(fs, [1 << 30] * 5, work, y)
+        # centroid of mu = (1, 1/2) at (0, 8): 8 (1/2) / (3/2) = 8/3 -> 3 (raw, rounded)
+        assert (flag, y[0]) == ((0, 3) if ok else (1, 99)), n_in
+        t1 = ffi.new("smfc_t1_system_q *", {
+            "n_inputs": n_in, "inputs": inputs, "n_rules": 1, "antecedents": ante,
+            "consequents": t1_cons, "tnorm": lib.SMFC_TNORM_MIN, "no_fire": 77})
+        flag = lib.smfc_t1r_eval_q(t1, rules, ffi.NULL, [1 << 29] * 5, bufs[0], bufs[2], y)
+        assert (flag, y[0]) == ((0, 4000) if ok else (1, 77)), n_in
