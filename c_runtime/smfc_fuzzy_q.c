@@ -109,12 +109,14 @@ uint32_t smfc_gauss_me_q(smfc_q x, smfc_q m, smfc_q s, unsigned sh, uint32_t *e)
     return (uint32_t)smfc_exp2n_q(t & 0xFFFFFFFFu); /* 2^-frac in (2^29, 2^30] */
 }
 
+/* a, b < 2^31: a shift by 32 or more puts the scaled one below 1, under any non-zero other;
+ * a zero mantissa is 0 whatever its exponent (a grade 0 ends a minimum) */
 int smfc_less_me_q(uint32_t a, uint32_t ea, uint32_t b, uint32_t eb)
 {
     if (ea >= eb) {
         return ea - eb >= 32u ? b != 0u : (uint64_t)a < ((uint64_t)b << (ea - eb));
     }
-    return eb - ea >= 32u ? 0 : ((uint64_t)a << (eb - ea)) < (uint64_t)b;
+    return eb - ea >= 32u ? (a == 0u && b != 0u) : ((uint64_t)a << (eb - ea)) < (uint64_t)b;
 }
 
 /* for e < scale the value is at most the largest firing, so the shift is exact */

@@ -11,6 +11,11 @@ and the type-1 Q2.30 loops at a firing sum of one LSB.
   split in two 32-bit halves), the octant reduction and the Taylor polynomials of sin and cos
   in Q31 with coefficients round(2^31 / n!) (computed here), at every input format and over
   the whole input range;
+* smfc_exp2n_q (2^-t: k = the integer part, the table 2^-j/16 and e^-rho by its Taylor
+  polynomial in Q32, coefficients round(2^32 / n!)), and through it smfc_exp_q, smfc_tanh_q,
+  smfc_logistic2_q (its quotient rounded half up, exactly) and the Gaussian grade as a
+  mantissa and an exponent (smfc_gauss_me_q), over their whole ranges;
+* smfc_less_me_q: m_a 2^-e_a < m_b 2^-e_b exactly, for every pair of exponents 0..63;
 * smfc_t1_wavg_q / smfc_t1_tsk_q: a sum of firings of exactly 1 LSB (2^-30) is a firing: the
   weighted average is the rule's own output, no no_fire.
 """
@@ -112,12 +117,123 @@ def test_sin_cos_q_bit_exact_over_the_range_of_every_format(fix) -> None:
     assert TURN_Q34 == int(mpmath.nint(2**34 / (2 * mpmath.pi)))
 
 
+# -- the exp family --------------------------------------------------------------------------
+FIX_FUNCTIONS = tuple(f"smfc_{n}_q" for n in ("atan2", "sin", "cos", "exp2n", "exp", "tanh",
+                                              "logistic2"))
+EXP2_TAB = [int(mpmath.nint(mpmath.mpf(2) ** (31 - mpmath.mpf(j) / 16))) for j in range(16)]
+LN2_Q32 = int(mpmath.nint(mpmath.log(2) * 2**32))
+LOG2E_Q30 = int(mpmath.nint(2**30 / mpmath.log(2)))
+EXP_C = [round(Fraction(2**32, math.factorial(n))) for n in (5, 4, 3, 2, 1, 0)]
+
+
+def mulq32(a: int, b: int) -> int:
+    return (a * b + (1 << 31)) >> 32
+
+
+def exp2n(t: int) -> int:
+    """2^(-t / 2^32) in Q2.30: 2^-k 2^-j/16 e^-rho, rho = (the rest) ln 2."""
+    k, phi = t >> 32, t & 0xFFFFFFFF
+    if k >= 31:
+        return 0
+    rho = mulq32(phi & 0x0FFFFFFF, LN2_Q32)
+    h = EXP_C[0]
+    for c in EXP_C[1:]:
+        h = c - mulq32(rho, h)
+    return round_shr(EXP2_TAB[phi >> 28] * h, 33 + k)
+
+
+def rescale(v: int, sh: int) -> int:
+    return max(-QMAX, min(QMAX, round_shr(v, sh) if sh > 0 else v << -sh))
+
+
+def exp_q(a: int, fa: int, fr: int) -> int:
+    p = a * LOG2E_Q30
+    n = -((-p) >> (fa + 30))  # ceil
+    v = (n << (fa + 30)) - p
+    m = exp2n(round_shr(v, fa - 2) if fa >= 2 else v << (2 - fa))
+    sh = 30 - fr - n
+    return 0 if sh > 62 else QMAX if sh < -31 else rescale(m, sh)
+
+
+def logistic2(t: int) -> int:
+    """1 / (1 + 2^(t / 2^32)) in Q2.30, the quotient rounded half up."""
+    c = max(-(32 << 32), min(32 << 32, t))
+    e = exp2n(abs(c))
+    num = e << 30 if c >= 0 else 1 << 60
+    return math.floor(Fraction(num, ONE + e) + Fraction(1, 2))
+
+
+def tanh_q(a: int, fa: int) -> int:
+    x = min(abs(a), QMAX)
+    if x >= 16 << fa:
+        r = ONE
+    else:
+        p = x * LOG2E_Q30
+        r = ONE - 2 * logistic2(round_shr(p, fa - 3) if fa >= 3 else p << (3 - fa))
+    return -r if a < 0 else r
+
+
+def test_exp_family_bit_exact_over_the_range(fix) -> None:
+    L = fix.lib
+    rng = random.Random(24)
+    ts = [0, 1, 2**32 - 1, 2**32, 31 << 32, (31 << 32) - 1, 2**64 - 1] + \
+        [rng.randint(0, 2**rng.randint(1, 64) - 1) for _ in range(3000)]
+    for t in ts:
+        assert L.smfc_exp2n_q(t) == exp2n(t), t
+    assert [exp2n(j << 28) for j in range(16)] == [round_shr(v, 1) for v in EXP2_TAB]
+    for t in [rng.randint(-(40 << 32), 40 << 32) >> rng.randint(0, 40) for _ in range(3000)]:
+        assert L.smfc_logistic2_q(t) == logistic2(t), t
+    for fa in range(0, 31):
+        for _ in range(100):
+            a = rng.randint(-QMAX, QMAX) >> rng.randint(0, 31)
+            fr = rng.randint(0, 30)
+            assert L.smfc_exp_q(a, fa, fr) == exp_q(a, fa, fr), (a, fa, fr)
+            assert L.smfc_tanh_q(a, fa) == tanh_q(a, fa), (a, fa)
+        assert L.smfc_tanh_q(-QMAX - 1, fa) == tanh_q(-QMAX - 1, fa) == -tanh_q(QMAX, fa)
+        if fa <= 26:
+            assert L.smfc_tanh_q(16 << fa, fa) == ONE
+    assert logistic2(0) == ONE // 2 and L.smfc_logistic2_q(0) == ONE // 2
+
+
+def test_gaussian_grade_mantissa_and_exponent(fix) -> None:
+    """z = round(|x - m| s 2^-sh) (Q16), t = round(z^2 2^-26) (Q32.32): the grade is
+    exp2n(t mod 2^32) 2^-(t >> 32); z >= 2^32 (z^2 >= 64) is 0 with exponent 0."""
+    ffi, L = fix.ffi, fix.lib
+    rng = random.Random(25)
+    e = ffi.new("uint32_t *")
+    for _ in range(4000):
+        x, m = rng.randint(-QMAX, QMAX), rng.randint(-QMAX, QMAX) >> rng.randint(0, 31)
+        s, sh = rng.randint(1, ONE - 1) >> rng.randint(0, 29), rng.randint(0, 40)
+        z = round_shr(abs(x - m) * s, sh)
+        if z >= 1 << 32:
+            want = (0, 0)
+        else:
+            t = round_shr(z * z, 26)
+            want = (exp2n(t & 0xFFFFFFFF), t >> 32)
+        assert (L.smfc_gauss_me_q(x, m, s, sh, e), e[0]) == want, (x, m, s, sh)
+
+
+def test_less_me_is_the_exact_comparison(fix) -> None:
+    L = fix.lib
+    rng = random.Random(26)
+    mants = [0, 1, 2, ONE // 2, ONE - 1, ONE, 2**31 - 1]  # a, b < 2^31
+    for ea in range(64):
+        for eb in range(64):
+            for _ in range(4):
+                a = rng.choice(mants + [rng.randint(0, ONE)])
+                b = rng.choice(mants + [rng.randint(0, ONE)])
+                want = Fraction(a, 2**ea) < Fraction(b, 2**eb)
+                assert L.smfc_less_me_q(a, ea, b, eb) == want, (a, ea, b, eb)
+            assert L.smfc_less_me_q(0, ea, 1, eb) == 1 and L.smfc_less_me_q(1, ea, 0, eb) == 0
+
+
 @pytest.fixture(scope="module")
 def fix():
     names = ("smfc_runtime.h", "smfc_enums.h", "smfc_fix.h", "smfc_fix.c", "smfc_fuzzy_q.h",
              "smfc_fuzzy_q.c")
     return cffi_build.build_runtime_module("fix_exact", "q16.16", names,
-                                           cffi_build.fix_cdef(("smfc_atan2_q", "smfc_sin_q", "smfc_cos_q")),
+                                           cffi_build.fix_cdef(FIX_FUNCTIONS) + cffi_build.prototypes(
+                                               "smfc_fuzzy_q.h", ["smfc_less_me_q", "smfc_gauss_me_q"]),
                                            ["smfc_fuzzy_q.h"],
                                            build_root=cffi_build.cache_root())
 
