@@ -6,7 +6,8 @@ mantissa 2^-exponent (smfc_less_me_q). A rule whose first antecedent is deep in 
 mantissa 0, exponent 0) has firing min = 0: it must not fire. Every other rule fires only a few
 LSB of Q2.30, so the far-tail recomputation runs. The reference fires the second rule alone:
 y = its consequent; the q16.16 build must give it within 1 LSB, for type-1 (zero order) and
-IT2 systems, with the flag 0.
+IT2 systems, with the flag 0. Built with ASan/UBSan: the far-tail grade loops read no MF
+past an input's table.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import pytest
 
 import smfc_fmi as sf
 from smfc_fmi.backends.fixed import formats
-from smfc_fmi.build.cffi_build import build_controller
+from smfc_fmi.build.cffi_build import build_executable, replay
 from smfc_fmi.reference import ReferenceController
 
 pytestmark = pytest.mark.c
@@ -47,14 +48,20 @@ def _plan() -> sf.Plan:
 PLAN = _plan()
 
 
-@pytest.mark.parametrize("x", [(0.7, 0.0), (0.8, -1.0), (0.75, 0.25)])
-def test_zero_grade_ends_the_minimum_in_far_tails(x: tuple[float, float]) -> None:
-    ref = ReferenceController(PLAN)
-    want, wflags = ref.step(list(x))
-    assert wflags == 0 and want == pytest.approx((-0.75, -0.75), abs=1e-15)  # rule 1 does not fire
-    got, flags = build_controller(PLAN, "q16.16").step(list(x))
+XS = [(0.7, 0.0), (0.8, -1.0), (0.75, 0.25)]
+ENV = {"ASAN_OPTIONS": "detect_leaks=1:abort_on_error=1",
+       "UBSAN_OPTIONS": "print_stacktrace=1:halt_on_error=1"}
+
+
+def test_zero_grade_ends_the_minimum_in_far_tails(tmp_path) -> None:
+    exe = build_executable(PLAN, "q16.16", tmp_path, cc="gcc", sanitize=True)
+    outs, flags, err = replay(exe, XS, env=ENV)
+    assert err == "" and flags == [0] * len(XS)
     fmts = formats(PLAN)["fuzzy_systems"]
-    assert flags == 0
-    for name, g, w in zip(("t1_min", "it2_min"), got, want):
-        lsb = 2.0 ** -fmts[name]["output"]["frac"]
-        assert abs(g - w) <= lsb, (name, x, g, (g - w) / lsb)
+    ref = ReferenceController(PLAN)
+    for x, got in zip(XS, outs):
+        want, wflags = ref.step(list(x))
+        assert wflags == 0 and want == pytest.approx((-0.75, -0.75), abs=1e-15)  # rule 1: 0
+        for name, g, w in zip(("t1_min", "it2_min"), got, want):
+            lsb = 2.0 ** -fmts[name]["output"]["frac"]
+            assert abs(g - w) <= lsb, (name, x, g, (g - w) / lsb)
