@@ -109,14 +109,18 @@ uint32_t smfc_gauss_me_q(smfc_q x, smfc_q m, smfc_q s, unsigned sh, uint32_t *e)
     return (uint32_t)smfc_exp2n_q(t & 0xFFFFFFFFu); /* 2^-frac in (2^29, 2^30] */
 }
 
-/* a, b < 2^31: a shift by 32 or more puts the scaled one below 1, under any non-zero other;
- * a zero mantissa is 0 whatever its exponent (a grade 0 ends a minimum) */
+/* a, b < 2^31: a shift by 32 already puts either side past the other's range (a 2^32 >= 2^32 >
+ * b when a != 0), so the shift is capped there; a zero mantissa is 0 at every exponent */
 int smfc_less_me_q(uint32_t a, uint32_t ea, uint32_t b, uint32_t eb)
 {
     if (ea >= eb) {
-        return ea - eb >= 32u ? b != 0u : (uint64_t)a < ((uint64_t)b << (ea - eb));
+        const uint32_t d = ea - eb;
+        return (uint64_t)a < ((uint64_t)b << (d < 32u ? d : 32u));
     }
-    return eb - ea >= 32u ? (a == 0u && b != 0u) : ((uint64_t)a << (eb - ea)) < (uint64_t)b;
+    {
+        const uint32_t d = eb - ea;
+        return ((uint64_t)a << (d < 32u ? d : 32u)) < (uint64_t)b;
+    }
 }
 
 /* for e < scale the value is at most the largest firing, so the shift is exact */
