@@ -96,6 +96,10 @@ def controller() -> sf.Controller:
                             [sf.Rule(("H",), "top")], {"top": OUTPUTS["top"]},
                             output_range=(LO, HI), resolution=N, defuzz="mom")
     c.output("late", c.signal("y_late", late(x)))
+    # the same as an IT2 Mamdani system (type reduction over the samples)
+    late2 = sf.IT2MamdaniSystem("late2", list(late.inputs), list(late.rules), dict(late.outputs),
+                                output_range=(LO, HI), resolution=N, reducer="km")
+    c.output("late2", c.signal("y_late2", late2(x)))
     return c
 
 
@@ -136,10 +140,11 @@ def test_outputs_at_the_range_edges_against_the_exact_oracle(runs, numeric: str)
     fmts = formats(PLAN)["fuzzy_systems"]
     worst = 0.0
     for i, x in enumerate(XS):
-        late = names.index("late")
-        assert (flags[i], outs[i][late]) == ((0, HI) if x > 0.5 else (sf.FLAG_NO_FIRE, 5.0)), x
+        late, late2 = names.index("late"), names.index("late2")
+        want_late = (0, HI, HI) if x > 0.5 else (sf.FLAG_NO_FIRE, 5.0, 5.0)
+        assert (flags[i], outs[i][late], outs[i][late2]) == want_late, x
         for j, name in enumerate(names):
-            if j == late:
+            if j in (late, late2):
                 continue
             edge, d, imp, agg = name.split("_")
             want = oracle(edge, d, imp, agg, Fraction(x))
