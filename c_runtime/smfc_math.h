@@ -8,10 +8,9 @@
  *
  * Accuracy against float64 math (asserted by tests/test_fixed_point.py on dense grids):
  *   smfc_exp_f32   <= 1.5 ulp (Cody-Waite ln 2 reduction, degree-7 Taylor, 2^k by the exponent)
- *   smfc_sin_f32, smfc_cos_f32  <= 2.5 ulp for |x| <= 200, 2.2 measured (3-part Cody-Waite
- *                  pi/2 reduction, degree 9/10 Taylor on [-pi/4, pi/4]); larger |x| lose accuracy gradually
- *                  (the reduction products are no longer exact) but stay deterministic;
- *                  |x| >= 4.6e18 gives NaN
+ *   smfc_sin_f32, smfc_cos_f32  <= 2.5 ulp for every finite x (3-part Cody-Waite pi/2
+ *                  reduction up to |x| = 200, exact Payne-Hanek reduction above; degree 9/10
+ *                  Taylor on [-pi/4, pi/4])
  *   smfc_tanh_f32  <= 3 ulp (odd Taylor polynomial below 0.25, (1 - e^-2x) / (1 + e^-2x) above)
  *   smfc_sqrt_f32  correctly rounded (integer square root of the mantissa): equals IEEE sqrt
  *   smfc_log_f32   <= 2 ulp (the atanh series of smfc_log2_f32, ln 2 in two parts)
@@ -155,6 +154,69 @@ static inline float smfc_cos_poly_f32(float r)
     return 1.0f + z * p;
 }
 
+/* Exact reduction of a finite |x| > 200 (Payne-Hanek): x = m 2^e with an integer m < 2^24,
+ * and x 2/pi = m sum b_i 2^(e - i); the bits i <= e - 2 only add multiples of 4, so a window of
+ * 96 bits of 2/pi from bit max(1, e - 1) on gives k mod 4 and r = x - k pi/2, |r| <= pi/4,
+ * to within 2^-70 of the exact reduction (far below float32's worst case of |r| ~ 2^-28). */
+static inline float smfc_reduce_pio2_f32(float x, int64_t *k)
+{
+    /* 2/pi in binary, 32 bits per word (bits 1..256 of its fraction) */
+    static const uint32_t two_over_pi[8] = {
+        0xA2F9836Eu, 0x4E441529u, 0xFC2757D1u, 0xF534DDC0u,
+        0xDB629599u, 0x3C439041u, 0xFE5163ABu, 0xDEBBC561u
+    };
+    const uint32_t u = smfc_bits_f32(x);
+    const uint64_t m = (uint64_t)((u & 0x007FFFFFu) | 0x00800000u);
+    const int32_t e = (int32_t)((u >> 23) & 0xFFu) - 150;
+    const uint32_t skip = e >= 2 ? (uint32_t)(e - 2) : 0u;
+    const uint32_t word = skip / 32u;
+    const uint32_t bit = skip % 32u;
+    const uint32_t point = e >= 2 ? 94u : (uint32_t)(96 - e); /* the binary point of m W */
+    uint32_t w[3];
+    uint64_t c;
+    uint64_t lo;
+    uint64_t hi;
+    uint64_t v;
+    int64_t f;
+    uint32_t j;
+    float fh;
+    float fl;
+    float r;
+    uint32_t i;
+    for (i = 0u; i < 3u; ++i) {
+        w[i] = two_over_pi[word + i] << bit;
+        if (bit != 0u) {
+            w[i] |= two_over_pi[word + i + 1u] >> (32u - bit);
+        }
+    }
+    /* m W as hi:lo, 120 bits, one 24 x 32-bit product per word */
+    c = m * w[2];
+    lo = c & 0xFFFFFFFFu;
+    c = m * w[1] + (c >> 32);
+    lo |= c << 32;
+    hi = m * w[0] + (c >> 32);
+    /* the 64 bits below bit point + 2: k mod 4 on top, then 62 bits of the fraction */
+    v = (lo >> (point - 62u)) | (hi << (126u - point));
+    j = (uint32_t)(v >> 62);
+    f = (int64_t)(v & 0x3FFFFFFFFFFFFFFFu);
+    if (f >= (int64_t)0x2000000000000000) { /* fraction >= 1/2: the next k, r < 0 */
+        f -= (int64_t)0x4000000000000000;
+        j += 1u;
+    }
+    /* r = f 2^-62 pi/2, pi/2 = 1.57079637f - 4.37113883e-8f, f = fh + fl */
+    fh = (float)f;
+    fl = (float)(f - (int64_t)fh);
+    r = fh * 1.57079637e+00f;
+    r = r + (fh * -4.37113883e-08f + fl * 1.57079637e+00f);
+    r = r * 2.16840434e-19f; /* 2^-62, exact */
+    *k = (int64_t)(j & 3u);
+    if ((u & 0x80000000u) != 0u) {
+        *k = -*k;
+        r = -r;
+    }
+    return r;
+}
+
 /* sin (shift = 0) or cos (shift = 1) of x: x = k pi/2 + r, quadrant (k + shift) mod 4 */
 static inline float smfc_sincos_f32(float x, uint32_t shift)
 {
@@ -162,13 +224,18 @@ static inline float smfc_sincos_f32(float x, uint32_t shift)
     float kf;
     float r;
     uint32_t q;
-    if (!smfc_isfinite_f32(x) || !(x < 4.6e18f && x > -4.6e18f)) {
+    if (!smfc_isfinite_f32(x)) {
         return smfc_from_bits_f32(0x7FC00000u); /* NaN */
     }
-    k = smfc_nearest_f32(x * 0.636619772f);
-    kf = (float)k;
-    /* pi/2 in three parts of <= 17 significant bits (fdlibm's pio2_1, pio2_2, pio2_3) */
-    r = ((x - kf * 1.57078552e+00f) - kf * 1.08042732e-05f) - kf * 6.07709438e-11f;
+    if ((smfc_bits_f32(x) & 0x7FFFFFFFu) > 0x43480000u) { /* |x| > 200 */
+        r = smfc_reduce_pio2_f32(x, &k);
+    } else {
+        k = smfc_nearest_f32(x * 0.636619772f);
+        kf = (float)k;
+        /* pi/2 in three parts of <= 17 significant bits (fdlibm's pio2_1, pio2_2, pio2_3):
+         * kf * pio2_1 is exact for |k| < 2^7 */
+        r = ((x - kf * 1.57078552e+00f) - kf * 1.08042732e-05f) - kf * 6.07709438e-11f;
+    }
     q = ((uint32_t)((uint64_t)k & 3u) + shift) & 3u;
     switch (q) {
     case 0u:

@@ -4,7 +4,7 @@ of C99 Annex F (0, -0, negative, +-inf, NaN, subnormal, the overflow and underfl
 
 Error unit: the spacing of the float32 nearest to the float64 value, 2^-149 at 0 (so a
 subnormal result is held to the subnormal spacing). Measured on x86-64 (gcc 12): exp 1.16,
-sin/cos 1.62 for |x| <= 200, tanh 1.89, log 1.88, log2 2.89, atan2 2.68 ulp; sqrt and floor
+sin/cos 1.62 for |x| <= 200 and 1.97 above, tanh 1.89, log 1.88, log2 2.89, atan2 2.68 ulp; sqrt and floor
 exact; pow 1.7e-6 of 2^-17 relative."""
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import hashlib
 import math
 from collections.abc import Callable, Iterable
 
+import mpmath
 import numpy as np
 import pytest
 
@@ -102,16 +103,26 @@ def test_sin_cos_ulp_and_reduction(m, name: str) -> None:
     fn, ref = getattr(m, f"smfc_{name}_f32"), getattr(math, name)
     e, at = worst(fn, ref, sample(-200.0, 200.0, 30000) + log_sample(TINY, 1.0, 4000))
     assert e <= 2.5, (e, at)
-    # up to 1e6 the reduction's rounding grows with |x|: absolute error below |x| 2^-24
-    for (x,) in sample(-1e6, 1e6, 4000):
-        assert abs(fn(x) - ref(x)) <= max(abs(x), 200.0) * 2.0**-24, x
+    # above 200 the exact (Payne-Hanek) reduction: every exponent up to FLT_MAX, both signs,
+    # and the floats nearest k pi/2 (r tiny, where an inexact reduction loses every bit),
+    # against mpmath at 300 bits
+    mpmath.mp.prec = 300
+    rng = np.random.default_rng(17)
+    big = [float(v) for v in rng.integers(0x43480000, 0x7F800000, 3000,
+                                          dtype=np.uint32).view(np.float32)]
+    big += [-x for x in big[:1000]] + [FMAX, -FMAX, f32(200.0001), f32(1e9), f32(1e12)]
+    for _ in range(600):
+        k = int(mpmath.floor(mpmath.mpf(float(rng.random())) * 2 ** int(rng.integers(8, 127))))
+        big.append(f32(float(mpmath.mpf(k) * mpmath.pi / 2)))
+    mref = getattr(mpmath, name)
+    e, at = worst(fn, lambda x: float(mref(mpmath.mpf(x))), [(x,) for x in big])
+    assert e <= 2.5, (e, at)
     # every quadrant, both signs: x = k pi/2 + r with the sign and the swap of sin/cos
     for k in range(-9, 10):
         for r in (-0.7, -0.2, 0.1, 0.6):
             x = f32(k * math.pi / 2 + r)
             assert ulps(fn(x), ref(x)) <= 2.5, (k, r)
-    assert fn(4.6e18) != fn(4.6e18) and fn(-4.6e18) != fn(-4.6e18)  # documented: NaN from here
-    for x in (INF, -INF, NAN, FMAX, -FMAX):
+    for x in (INF, -INF, NAN):
         assert math.isnan(fn(x)), x
     assert fn(0.0) == ref(0.0) and fn(-0.0) == ref(-0.0) and fn(TINY) == ref(TINY)
 
@@ -225,7 +236,7 @@ def test_pow_relative_bound_and_specials(m) -> None:
 #: are the same on every compiler and target (test_runtime_api), so any change of a value
 #: shows here. A deliberate change of the math re-records them (the failure prints the new one).
 DIGESTS = {
-    "exp": "0355cca409d28887", "sin": "8f95d1ae27dbc64b", "cos": "9fbf2d97bf14cdaa",
+    "exp": "0355cca409d28887", "sin": "5f309ffa4418f69d", "cos": "df86ca108fcc51ac",
     "tanh": "1369d140667df7bd", "sqrt": "abf6d71343d33fde", "log": "3ed9f6d44408cfa7",
     "log2": "97018c21851580a1", "atan2": "4f0ee5e392eabacf", "floor": "a2b8b053f44f6f7c",
     "pow": "173d495d6f78718d",
