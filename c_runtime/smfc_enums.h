@@ -1,7 +1,7 @@
 /*
  * smfc_enums.h -- the enumerations shared by the float (_f) and the fixed-point (_q) runtime:
- * membership function kinds, t-norms, type-reduction methods, the reducer return codes and the
- * step flags.
+ * membership function kinds, t-norms, type-reduction methods, the reducer return codes, the
+ * step flags and the buffer limits of one fuzzy system.
  *
  * Generated from smfc_fmi/catalog.py (enums_header); do not edit. The code generator prints
  * the enumerator NAMES, never their values.
@@ -84,6 +84,10 @@ typedef enum {
 #define SMFC_FLAG_NO_FIRE 1u   /* a fuzzy system had no firing rule and gave its no_fire value */
 #define SMFC_FLAG_NONFINITE 2u /* an output was NaN or infinite (fixed point: saturated, or a non-finite input at the double boundary) */
 #define SMFC_FLAG_DOMAIN 4u    /* an operation's argument was outside its domain (log, sqrt, pow) */
+
+/* buffer limits of one fuzzy system */
+#define SMFC_MAX_INPUTS 4         /* inputs of one fuzzy system */
+#define SMFC_MAX_MFS_PER_INPUT 16 /* membership functions of one input (<= 127: signed char indices) */
 
 #ifdef __cplusplus
 }

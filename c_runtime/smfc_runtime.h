@@ -42,12 +42,7 @@
 #include "smfc_config.h"
 #include "smfc_enums.h"
 
-#ifndef SMFC_MAX_INPUTS
-#define SMFC_MAX_INPUTS 4 /* inputs of one fuzzy system (the grade buffers' size) */
-#endif
-#ifndef SMFC_MAX_MFS_PER_INPUT
-#define SMFC_MAX_MFS_PER_INPUT 16 /* membership functions of one input */
-#endif
+/* SMFC_MAX_INPUTS, SMFC_MAX_MFS_PER_INPUT: smfc_enums.h (the code generator checks them) */
 #if SMFC_MAX_MFS_PER_INPUT > 127
 #error "SMFC_MAX_MFS_PER_INPUT must be <= 127 (antecedent indices are signed char)"
 #endif

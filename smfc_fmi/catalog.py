@@ -723,6 +723,14 @@ FLAGS: tuple[tuple[str, int, str], ...] = (
                     "non-finite input at the double boundary)"),
     ("DOMAIN", 4, "an operation's argument was outside its domain (log, sqrt, pow)"),
 )
+#: buffer limits of one fuzzy system in the C runtime (the grade buffers' size), checked at
+#: render time (codegen/render.py)
+LIMITS: tuple[tuple[str, int, str], ...] = (
+    ("INPUTS", 4, "inputs of one fuzzy system"),
+    ("MFS_PER_INPUT", 16, "membership functions of one input (<= 127: signed char indices)"),
+)
+MAX_INPUTS = LIMITS[0][1]
+MAX_MFS_PER_INPUT = LIMITS[1][1]
 FLAG_NO_FIRE = FLAGS[0][1]
 FLAG_NONFINITE = FLAGS[1][1]
 FLAG_DOMAIN = FLAGS[2][1]
@@ -774,8 +782,8 @@ def enums_header() -> str:
     lines = [
         "/*",
         " * smfc_enums.h -- the enumerations shared by the float (_f) and the fixed-point (_q) runtime:",
-        " * membership function kinds, t-norms, type-reduction methods, the reducer return codes and the",
-        " * step flags.",
+        " * membership function kinds, t-norms, type-reduction methods, the reducer return codes, the",
+        " * step flags and the buffer limits of one fuzzy system.",
         " *",
         " * Generated from smfc_fmi/catalog.py (enums_header); do not edit. The code generator prints",
         " * the enumerator NAMES, never their values.",
@@ -797,5 +805,6 @@ def enums_header() -> str:
     lines += defines("SMFC_TR_", "return codes of the type reducers", TR_RESULTS,
                      "{}")
     lines += defines("SMFC_FLAG_", "status flags returned by every <name>_step", FLAGS, "{}u")
+    lines += defines("SMFC_MAX_", "buffer limits of one fuzzy system", LIMITS, "{}")
     lines += ["#ifdef __cplusplus", "}", "#endif", "", "#endif /* SMFC_ENUMS_H */", ""]
     return "\n".join(lines)

@@ -156,7 +156,7 @@ def test_render_time_limits() -> None:
     c.output("y", c.signal("y", fs(x)))
     with pytest.raises(DescriptionError, match="SMFC_MAX_MFS_PER_INPUT"):
         render_controller(c.lower(), "float64")
-    header = (runtime_dir() / "smfc_runtime.h").read_text()
+    header = (runtime_dir() / "smfc_enums.h").read_text()
     for macro in ("SMFC_MAX_INPUTS", "SMFC_MAX_MFS_PER_INPUT"):
         m = re.search(rf"#define {macro} (\d+)", header)
         assert m is not None and int(m.group(1)) == getattr(render_mod, macro)

@@ -27,9 +27,9 @@ from .specialise import straight
 
 #: the documented build line of a generated directory (contraction off: see smfc_runtime.h)
 BUILD_LINE = "cc -std=c99 -ffp-contract=off *.c -lm"
-#: default buffer limits of c_runtime/smfc_runtime.h (checked here, at render time)
-SMFC_MAX_INPUTS = 4
-SMFC_MAX_MFS_PER_INPUT = 16
+#: buffer limits of the C runtime (catalog.LIMITS, in c_runtime/smfc_enums.h), checked at render
+SMFC_MAX_INPUTS = catalog.MAX_INPUTS
+SMFC_MAX_MFS_PER_INPUT = catalog.MAX_MFS_PER_INPUT
 #: the generated main driver without arguments: steps run / printed every
 MAIN_STEPS = 300
 MAIN_PRINT_EVERY = 50
@@ -56,12 +56,12 @@ def _check_limits(fs: FuzzySystem) -> None:
     if not 1 <= len(fs.inputs) <= SMFC_MAX_INPUTS:
         raise DescriptionError(f"{where}.inputs", len(fs.inputs),
                                f"the C runtime takes 1..{SMFC_MAX_INPUTS} inputs per system "
-                               "(SMFC_MAX_INPUTS in c_runtime/smfc_runtime.h)")
+                               "(SMFC_MAX_INPUTS in c_runtime/smfc_enums.h)")
     for inp in fs.inputs:
         if not 1 <= len(inp.mfs) <= SMFC_MAX_MFS_PER_INPUT:
             raise DescriptionError(f"{where}.inputs[{inp.name}].mfs", len(inp.mfs),
                                    f"the C runtime takes 1..{SMFC_MAX_MFS_PER_INPUT} MFs per "
-                                   "input (SMFC_MAX_MFS_PER_INPUT in c_runtime/smfc_runtime.h)")
+                                   "input (SMFC_MAX_MFS_PER_INPUT in c_runtime/smfc_enums.h)")
 
 
 def _rule_text(fs: FuzzySystem, r: int, runtime: bool = False) -> str:
