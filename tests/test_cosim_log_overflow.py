@@ -133,7 +133,7 @@ CASES = {
 }
 
 
-def run_cases(mod, so: str) -> list[tuple[int, int, int, str, str]]:
+def run_cases(mod, so: str, cases: list[tuple[int, int]]) -> list[tuple[int, int, int, str, str]]:
     """(status, fmi_status, step, call, message) of one run per case, all on one load."""
     ffi, lib = mod.ffi, mod.lib
     keep = [ffi.new("char[]", s) for s in (b"stub", b"{guid}", b"file:///nowhere")]
@@ -147,10 +147,10 @@ def run_cases(mod, so: str) -> list[tuple[int, int, int, str, str]]:
         "n_components": 1, "fmus": fmus, "n_ops": 2, "ops": ops, "n_entries": 2, "vr": zero,
         "slot": zero, "n_slots": 1, "n_record": 1, "record": zero, "n_check": 0, "check": zero,
         "n_sources": 0, "sources": ffi.NULL, "steps": 3, "h": 0.5})
-    n = len(CASES)
+    n = len(cases)
     comp = ffi.new("unsigned[]", [0, 0] * n)
     vr = ffi.new("unsigned[]", [0, 1] * n)
-    value = ffi.new("double[]", [float(v) for case in CASES for v in case])
+    value = ffi.new("double[]", [float(v) for case in cases for v in case])
     starts = ffi.new("smfc_cm_start[]", [(2, comp + 2 * r, vr + 2 * r, value + 2 * r)
                                          for r in range(n)])
     rows = np.zeros(n * 4)
@@ -165,7 +165,8 @@ def run_cases(mod, so: str) -> list[tuple[int, int, int, str, str]]:
 def test_the_log_keeps_the_newest_messages(tmp_path: Path) -> None:
     so = stub_library(tmp_path)
     mod = build_cosim()
-    for (case, want), got in zip(CASES.items(), run_cases(mod, str(so))):
+    for case, want in CASES.items():  # one call each: the first wrong one fails, nothing after
+        got, = run_cases(mod, str(so), [case])
         assert got[:4] == (mod.lib.SMFC_CM_FMI_ERROR, 3, 0, "fmi2DoStep"), case
         assert got[4] == want, (case, got[4][:80], len(got[4]))
 
@@ -174,8 +175,8 @@ _ASAN_CHILD = """
 import json, sys
 sys.path.insert(0, {tests!r})
 from smfc_fmi.build.cosim_build import build_cosim
-from test_cosim_log_overflow import run_cases
-print(json.dumps([r[4] for r in run_cases(build_cosim(sanitize=True), {so!r})]))
+from test_cosim_log_overflow import CASES, run_cases
+print(json.dumps([r[4] for r in run_cases(build_cosim(sanitize=True), {so!r}, list(CASES))]))
 """
 
 
