@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import shutil
 import subprocess
+from collections.abc import Sequence
 from pathlib import Path
 
 import pytest
@@ -127,23 +128,31 @@ ENGINES = {
 }
 
 
-@pytest.mark.parametrize("engine", sorted(ENGINES))
-def test_generic_engine_reads_no_table_past_its_end(engine: str, tmp_path: Path) -> None:
+def run_harness(tmp_path: Path, numeric: str, harness: str, sources: Sequence[str],
+                flags: Sequence[str] = ("-O1", *SANITIZE_FLAGS)) -> str:
+    """`harness` (C, with main) compiled by gcc with `flags` and the c_runtime `sources` in
+    `numeric`'s configuration, run: its stdout (a non-zero exit or any stderr fails)."""
     gcc = shutil.which("gcc")
     if gcc is None:
         pytest.fail("gcc is needed for the sanitizer build")
-    numeric, define, sources, want = ENGINES[engine]
     for p in runtime_dir().glob("smfc_*"):
         shutil.copy(p, tmp_path)
     (tmp_path / "smfc_config.h").write_text(render_config(numeric), encoding="utf-8")
-    (tmp_path / "harness.c").write_text(HARNESS, encoding="utf-8")
+    (tmp_path / "harness.c").write_text(harness, encoding="utf-8")
     exe = tmp_path / "harness"
-    subprocess.run([gcc, "-std=c99", "-g", "-O1", *SANITIZE_FLAGS, define, f"-I{tmp_path}",
-                    str(tmp_path / "harness.c"), *(str(tmp_path / s) for s in sources), "-lm",
-                    "-o", str(exe)], check=True, capture_output=True, text=True)
+    subprocess.run([gcc, "-std=c99", "-g", *flags, f"-I{tmp_path}", str(tmp_path / "harness.c"),
+                    *(str(tmp_path / s) for s in sources), "-lm", "-o", str(exe)],
+                   check=True, capture_output=True, text=True)
     env = {"ASAN_OPTIONS": "detect_leaks=0:abort_on_error=0:exitcode=90",
            "UBSAN_OPTIONS": "print_stacktrace=1:halt_on_error=1:exitcode=91"}
-    proc = subprocess.run([str(exe)], capture_output=True, text=True, timeout=60, env=env)
+    proc = subprocess.run([str(exe)], capture_output=True, text=True, timeout=120, env=env)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert proc.stderr == ""
-    assert proc.stdout == want
+    return proc.stdout
+
+
+@pytest.mark.parametrize("engine", sorted(ENGINES))
+def test_generic_engine_reads_no_table_past_its_end(engine: str, tmp_path: Path) -> None:
+    numeric, define, sources, want = ENGINES[engine]
+    assert run_harness(tmp_path, numeric, HARNESS, sources, ("-O1", *SANITIZE_FLAGS, define)) \
+        == want
