@@ -129,7 +129,7 @@ ENGINES = {
 
 
 def run_harness(tmp_path: Path, numeric: str, harness: str, sources: Sequence[str],
-                flags: Sequence[str] = ("-O1", *SANITIZE_FLAGS)) -> str:
+                flags: Sequence[str] = ("-O1", *SANITIZE_FLAGS), timeout: float = 120) -> str:
     """`harness` (C, with main) compiled by gcc with `flags` and the c_runtime `sources` in
     `numeric`'s configuration, run: its stdout (a non-zero exit or any stderr fails)."""
     gcc = shutil.which("gcc")
@@ -145,7 +145,7 @@ def run_harness(tmp_path: Path, numeric: str, harness: str, sources: Sequence[st
                    check=True, capture_output=True, text=True)
     env = {"ASAN_OPTIONS": "detect_leaks=0:abort_on_error=0:exitcode=90",
            "UBSAN_OPTIONS": "print_stacktrace=1:halt_on_error=1:exitcode=91"}
-    proc = subprocess.run([str(exe)], capture_output=True, text=True, timeout=120, env=env)
+    proc = subprocess.run([str(exe)], capture_output=True, text=True, timeout=timeout, env=env)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert proc.stderr == ""
     return proc.stdout
