@@ -82,7 +82,8 @@ def test_one_enums_header_three_concepts() -> None:
     text = (runtime_dir() / "smfc_enums.h").read_text()
     defines = {m.group(1): m.group(2) for line in text.split("\n") if (m := DEFINE_LINE.match(line))}
     assert defines == {"SMFC_TR_OK": "0", "SMFC_TR_NO_FIRE": "1", "SMFC_TR_INVALID": "(-1)",
-                       "SMFC_FLAG_NO_FIRE": "1u", "SMFC_FLAG_NONFINITE": "2u", "SMFC_FLAG_DOMAIN": "4u"}
+                       "SMFC_FLAG_NO_FIRE": "1u", "SMFC_FLAG_NONFINITE": "2u", "SMFC_FLAG_DOMAIN": "4u",
+                       "SMFC_MAX_INPUTS": "4", "SMFC_MAX_MFS_PER_INPUT": "16"}
     # no other runtime file declares an enumeration
     for p in runtime_dir().glob("*.[ch]"):
         if p.name != "smfc_enums.h":
