@@ -84,23 +84,24 @@ def _case(n: int, seed: int) -> tuple[list[float], ...]:
     return c_lo, c_hi, f_lo, f_hi
 
 
-def _harness() -> str:
-    cases = [_case(n, s) for n, s in CASES]
+def harness(cases: list[tuple[list[float], ...]]) -> str:
+    """HARNESS running every method on each (c_lo, c_hi, f_lo, f_hi) of `cases`."""
     data = [v for case in cases for arr in case for v in arr]
     enums = ", ".join(catalog.REDUCERS[m].enum for m in METHODS)
     return (HARNESS.replace("@METHODS@", enums)
-            .replace("@SIZES@", ", ".join(f"{n}u" for n, _ in CASES))
+            .replace("@SIZES@", ", ".join(f"{len(case[0])}u" for case in cases))
             .replace("@DATA@", ", ".join(repr(v) for v in data)))
 
 
-def _rows(text: str) -> list[tuple[int, float, float]]:
+def rows_of(text: str) -> list[tuple[int, float, float]]:
     return [(int(a), float(b), float(c)) for a, b, c in (r.split() for r in text.splitlines())]
 
 
 @pytest.mark.parametrize("numeric", ["float64", "q16.16"])
 def test_reducers_stay_inside_their_arrays(numeric: str, tmp_path: Path) -> None:
     sources = ("smfc_tr_q.c", "smfc_fix.c") if numeric == "q16.16" else ("smfc_tr.c",)
-    rows = _rows(run_harness(tmp_path, numeric, _harness(), sources))
+    rows = rows_of(run_harness(tmp_path, numeric, harness([_case(n, s) for n, s in CASES]),
+                                sources))
     assert len(rows) == len(CASES) * len(METHODS)
     for i, (n, seed) in enumerate(CASES):
         c_lo, c_hi, f_lo, f_hi = _case(n, seed)
