@@ -232,45 +232,6 @@ static smfc_q iasc_sorted(const smfc_tr_slot_q *r, size_t n)
  * (s' - s) h_j to den and (s' - s) h_j x_j to num. The slot keeps x, f_lo, h (in f_hi) and
  * s + 1 (in lam). */
 
-#define SF_S(slot) ((int)(slot)->lam - 1)
-
-/* move the smallest x not at f_hi below the estimate, or the largest x at f_hi at or above it,
- * across (exact; at most N+1 moves; a move leaving no weight is refused) */
-static void sf_polish(smfc_tr_slot_q *r, size_t n, int64_t *num, int64_t *den)
-{
-    size_t it, j;
-    for (it = 0; it < n + 1u; it++) {
-        size_t ju = n, jl = n;
-        for (j = 0; j < n; j++) {
-            if (r[j].f_hi > 0) {
-                if (r[j].lam == SF_UP) {
-                    if (ju == n || r[j].x > r[ju].x) {
-                        ju = j;
-                    }
-                } else if (jl == n || r[j].x < r[jl].x) {
-                    jl = j;
-                }
-            }
-        }
-        if (jl < n && lt(r[jl].x, *num, *den)) {
-            const int64_t dw = (int64_t)(1 - SF_S(&r[jl])) * r[jl].f_hi;
-            r[jl].lam = SF_UP;
-            *num += dw * r[jl].x;
-            *den += dw;
-        } else if (ju < n && !lt(r[ju].x, *num, *den)) {
-            const int64_t dw = -2 * (int64_t)r[ju].f_hi;
-            if (!(*den + dw > 0)) {
-                return;
-            }
-            r[ju].lam = SF_LO;
-            *num += dw * r[ju].x;
-            *den += dw;
-        } else {
-            return;
-        }
-    }
-}
-
 static smfc_q sortfree_left(const smfc_q *c, int neg, const smfc_q *f_lo,
                             const smfc_q *f_hi, size_t n, smfc_tr_slot_q *r)
 {
@@ -308,7 +269,11 @@ static smfc_q sortfree_left(const smfc_q *c, int neg, const smfc_q *f_lo,
             break;
         }
     }
-    sf_polish(r, n, &num, &den);
+    /* the sweeps ended at their fixed point: the exact estimate never rises (a flip adds
+     * weight below it or removes weight at or above it), so after the first sweep only
+     * f_hi -> f_lo flips remain, at most one per rule, and one of the N + 2 sweeps flips
+     * nothing. Every rule with x < y is at f_hi, every other one is not (or carries the only
+     * weight): the float code's polish has nothing to move here. */
     return qdiv(num, den); /* (3.58) */
 }
 

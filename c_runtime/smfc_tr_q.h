@@ -10,8 +10,9 @@
  *    sorting-free never cancel and are never recomputed (the float code's SHRINK guard has
  *    nothing to guard);
  *  - a comparison "x_j < y" with y = num / den is made exactly as x_j * den < num (no
- *    division, no rounded estimate: the polish passes of the float code find nothing to move
- *    but are kept, as the exact optimality checks they are);
+ *    division, no rounded estimate: the polish passes of the float code find nothing to move;
+ *    km's and ekm's are kept, as the exact optimality checks they are, sort-free's is not:
+ *    its sweeps provably end at their fixed point);
  *  - one rounding at the end: y_l = num / den rounded to nearest (ties away from zero), so
  *    every exact method (km, ekm, iasc, eiasc, sortfree) returns the exact type-reduced end of
  *    its integer inputs within 1/2 LSB -- and all five return the same raw value;
@@ -22,7 +23,7 @@
  * no_fire values), SMFC_TR_INVALID (n == 0 or > SMFC_TR_MAX_RULES_Q, NULL, c_lo > c_hi, a firing
  * outside [0, 2^30] or f_lo > f_hi, max|c| n >= 2^31, q outside [0, 2^30]: the no_fire values).
  * No allocation, no globals, the inputs are never written; loops: km <= N+2 switch points,
- * ekm <= 2N+4 steps, iasc/eiasc <= N steps, sortfree <= N+2 sweeps, polish <= N+1 moves,
+ * ekm <= 2N+4 steps, iasc/eiasc <= N steps, sortfree <= N+2 sweeps, km/ekm polish <= N+1 moves,
  * insertion sort <= N^2/2 moves. Workspace: SMFC_TR_WORK_Q(n) = n smfc_tr_slot_q elements
  * (SMFC_TR_WORK(n) in fixed builds; NULL for nt, bmm, first_order, wm).
  */
