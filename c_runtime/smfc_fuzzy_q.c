@@ -7,7 +7,7 @@
 #endif
 #include "smfc_fuzzy_q.h"
 
-#define SMFC_GAUSS_ZMAX 2989149405u /* sqrt(31) * 2^29: 2^-(z^2) < 2^-31 beyond */
+#define SMFC_GAUSS_ZMAX 2989170732u /* ceil(sqrt(31) 2^29): 2^-(z^2) rounds to 0 from here on */
 
 static int64_t clip01(int64_t y)
 {
