@@ -7,7 +7,6 @@ u = 3 V (the rule's consequent) at 3 / 4 of the period."""
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import pytest
 from conftest import require_tool
