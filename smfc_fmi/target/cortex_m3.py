@@ -35,17 +35,26 @@ CYCLE_MODEL = {"branch_refill": BRANCH_P, "flash_wait_states": FLASH_MISS,
 MAX_SHARE = 0.5
 
 
+#: the core registers objdump names other than rN
+REG_ALIASES = {"sb": 9, "sl": 10, "fp": 11, "ip": 12, "sp": 13, "lr": 14, "pc": 15}
+
+
+def _regno(name: str) -> int:
+    name = name.strip()
+    return REG_ALIASES[name] if name in REG_ALIASES else int(name[1:])
+
+
 def _nregs(ops: str) -> int:
+    """Registers in the list of ``ops`` (ranges ``rA-rB`` counted in full); 1 without a list."""
     m = re.search(r"\{([^}]*)\}", ops)
     if not m:
         return 1
     n = 0
     for part in m.group(1).split(","):
-        part = part.strip()
-        if "-" in part:
-            a, b = part.split("-")
-            n += int(b.strip()[1:]) - int(a.strip()[1:]) + 1 if a.strip()[1:].isdigit() else 2
-        elif part:
+        a, _, b = part.partition("-")
+        if b:
+            n += _regno(b) - _regno(a) + 1
+        elif a.strip():
             n += 1
     return n
 

@@ -12,7 +12,7 @@ a painted stack.
 from __future__ import annotations
 
 import struct
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,6 +26,11 @@ IO_MAGIC = 0x534D4643
 STACK_PAINT = 0xA5
 #: the IT (If-Then) state bits of the xPSR: ICI/IT[7:2] at 15:10, IT[1:0] at 26:25
 XPSR_IT = 0x0600FC00
+#: instruction budgets of an emulated run, so a hung image stops with an error: the start-up
+#: (reset handler, .data/.bss, controller init) and each step (or tick), about 100 x the
+#: costliest recorded step (tests/golden: 43.6 k instructions, it2_pendulum float32)
+INIT_INSTRUCTIONS = 5_000_000
+STEP_INSTRUCTIONS = 5_000_000
 
 
 @dataclass
@@ -69,6 +74,58 @@ def machine(image: bytes) -> tuple[Any, Any, Any]:
     uc.mem_write(arm.SRAM_ORIGIN, bytes([STACK_PAINT]) * arm.SRAM_SIZE)
     uc.reg_write(A.UC_ARM_REG_SP, struct.unpack("<I", image[:4])[0])
     return uc, unicorn, A
+
+
+def instruction_budget(steps: int, per_step: int = STEP_INSTRUCTIONS) -> int:
+    """The instructions a run of ``steps`` steps may execute: the start-up and ``per_step``
+    for each step."""
+    return INIT_INSTRUCTIONS + per_step * steps
+
+
+def function_at(syms: Mapping[str, int], pc: int) -> str:
+    """The symbol at or nearest below ``pc`` (the function a stopped core was in)."""
+    below = [(a & ~1, name) for name, a in syms.items() if a & ~1 <= pc]
+    return max(below)[1] if below else "?"
+
+
+def run_bounded(uc: Any, unicorn: Any, start: int, until: int, budget: int, name: str) -> int:
+    """``uc.emu_start`` from ``start`` to ``until`` executing at most ``budget`` instructions
+    (0: unbounded); the pc where it stopped. A fault is a :class:`SimulationError`."""
+    try:
+        uc.emu_start(start, until, count=budget)
+    except unicorn.UcError as exc:
+        raise SimulationError(f"emulation of {name} failed at pc=0x"
+                              f"{_pc(uc, unicorn):08x}: {exc}") from exc
+    return _pc(uc, unicorn)
+
+
+def _pc(uc: Any, unicorn: Any) -> int:
+    return int(uc.reg_read(unicorn.arm_const.UC_ARM_REG_PC))
+
+
+def hung(name: str, budget: int, pc: int, syms: Mapping[str, int], when: str) -> SimulationError:
+    """The error of a run stopped by its instruction budget (``when``: how far it got)."""
+    return SimulationError(f"{name} hung: its budget of {budget} instructions ran out at "
+                           f"pc=0x{pc:08x} ({function_at(syms, pc)}) {when}")
+
+
+def load_sequence(uc: Any, tb: TargetBuild, inputs: Sequence[Sequence[int | float]]
+                  ) -> tuple[int, int]:
+    """Map the test window of the harness image and write the sequence ``inputs`` (raw values)
+    into it: (address of the outputs, address of the flags)."""
+    n_in, n_out, steps = len(tb.plan.inputs), len(tb.plan.outputs), len(inputs)
+    in_addr = IO_BASE + 0x100
+    out_addr = in_addr + 4 * max(n_in, 1) * steps
+    flag_addr = out_addr + 4 * n_out * steps
+    uc.mem_map(IO_BASE, (flag_addr + 4 * steps - IO_BASE + 0xFFF) & ~0xFFF)
+    uc.mem_write(IO_BASE, struct.pack("<6I", IO_MAGIC, steps, in_addr, out_addr, flag_addr, 0))
+    uc.mem_write(in_addr, b"".join(_pack(tb.numeric, row) for row in inputs))
+    return out_addr, flag_addr
+
+
+def steps_done(uc: Any) -> int:
+    """The steps the harness image has completed (its counter in the test window)."""
+    return int(struct.unpack("<I", uc.mem_read(IO_BASE + 20, 4))[0])
 
 
 class Profiler:
@@ -161,19 +218,16 @@ def stack_bytes(uc: Any, ram_used: int) -> int:
 
 
 def emulate(tb: TargetBuild, inputs: Sequence[Sequence[int | float]], profile: bool = True,
-            progress: Callable[[float], None] | None = None) -> Emulation:
+            progress: Callable[[float], None] | None = None,
+            max_instructions: int | None = None) -> Emulation:
     """Run the harness image on ``inputs`` (raw values) in one unicorn run; ``progress`` is
-    called with the fraction of steps done, every 5 %."""
-    n_in, n_out = len(tb.plan.inputs), len(tb.plan.outputs)
+    called with the fraction of steps done, every 5 %. The run may execute
+    ``max_instructions`` (default :func:`instruction_budget` of the steps); an image that
+    needs more is reported as hung (:class:`SimulationError`)."""
+    n_out = len(tb.plan.outputs)
     steps = len(inputs)
-    uc, unicorn, A = machine(tb.image)
-    in_addr = IO_BASE + 0x100
-    out_addr = in_addr + 4 * max(n_in, 1) * steps
-    flag_addr = out_addr + 4 * n_out * steps
-    io_size = (flag_addr + 4 * steps - IO_BASE + 0xFFF) & ~0xFFF
-    uc.mem_map(IO_BASE, io_size)
-    uc.mem_write(IO_BASE, struct.pack("<6I", IO_MAGIC, steps, in_addr, out_addr, flag_addr, 0))
-    uc.mem_write(in_addr, b"".join(_pack(tb.numeric, row) for row in inputs))
+    uc, unicorn, _ = machine(tb.image)
+    out_addr, flag_addr = load_sequence(uc, tb, inputs)
     begin, end, done = (tb.syms["smfc_bench_begin"], tb.syms["smfc_bench_end"],
                         tb.syms["smfc_bench_done"])
     if progress is not None:
@@ -187,12 +241,11 @@ def emulate(tb: TargetBuild, inputs: Sequence[Sequence[int | float]], profile: b
 
         uc.hook_add(unicorn.UC_HOOK_CODE, on_end, begin=end, end=end)
     prof = Profiler(uc, unicorn, tb.insns, begin, end) if profile else None
-    try:
-        uc.emu_start(reset_pc(tb.image), done, count=0)
-    except unicorn.UcError as exc:
-        raise SimulationError(f"emulation of {tb.elf.name} failed at pc=0x"
-                              f"{uc.reg_read(A.UC_ARM_REG_PC):08x}: {exc}") from exc
-    done_steps = struct.unpack("<I", uc.mem_read(IO_BASE + 20, 4))[0]
+    budget = instruction_budget(steps) if max_instructions is None else max_instructions
+    pc = run_bounded(uc, unicorn, reset_pc(tb.image), done, budget, tb.elf.name)
+    if pc != done:
+        raise hung(tb.elf.name, budget, pc, tb.syms, f"after {steps_done(uc)} of {steps} steps")
+    done_steps = steps_done(uc)
     if done_steps != steps:
         raise SimulationError(f"{tb.elf.name}: {done_steps} of {steps} steps ran")
     fmt = "i" if is_fixed(tb.numeric) else "f"
@@ -212,6 +265,7 @@ def bits(numeric: str, rows: Sequence[Sequence[int | float]]) -> list[tuple[int,
     return [struct.unpack(f"<{len(r)}I", struct.pack(f"<{len(r)}f", *r)) for r in rows]
 
 
-__all__ = ["IO_BASE", "IO_MAGIC", "STACK_PAINT", "XPSR_IT", "Emulation", "Profiler", "bits",
-           "clear_stale_it", "emulate",
-           "machine", "reset_pc", "stack_bytes"]
+__all__ = ["INIT_INSTRUCTIONS", "IO_BASE", "IO_MAGIC", "STACK_PAINT", "STEP_INSTRUCTIONS",
+           "XPSR_IT", "Emulation", "Profiler", "bits", "clear_stale_it", "emulate",
+           "function_at", "hung", "instruction_budget", "load_sequence", "machine", "reset_pc",
+           "run_bounded", "stack_bytes", "steps_done"]

@@ -25,7 +25,15 @@ from dataclasses import dataclass
 from ..build import arm
 from ..errors import SimulationError
 from .build import TargetBuild
-from .emulate import clear_stale_it, machine, reset_pc
+from .emulate import (
+    INIT_INSTRUCTIONS,
+    STEP_INSTRUCTIONS,
+    clear_stale_it,
+    hung,
+    machine,
+    reset_pc,
+    run_bounded,
+)
 
 SC_BASE, PINCON_BASE, GPIO_BASE, PWM1_BASE, SCS_BASE = (0x400FC000, 0x4002C000, 0x2009C000,
                                                          0x40018000, 0xE000E000)
@@ -119,10 +127,13 @@ class _Board:
 
 
 def run_firmware(tb: TargetBuild, counts: Sequence[tuple[int, int]], ticks: int,
-                 extra_ticks_in_step: Callable[[int], int] | None = None) -> FirmwareRun:
+                 extra_ticks_in_step: Callable[[int], int] | None = None,
+                 tick_instructions: int = STEP_INSTRUCTIONS) -> FirmwareRun:
     """Run the skeleton image of ``tb`` for ``ticks`` SysTick periods with encoder positions
     ``counts[k]`` (0..4095 each) read at step k. ``extra_ticks_in_step(k)`` ticks arrive while
-    step k runs (an overrun: the step took longer than the period)."""
+    step k runs (an overrun: the step took longer than the period). The start-up may execute
+    :data:`~.emulate.INIT_INSTRUCTIONS` before its first ``wfi``, every tick
+    ``tick_instructions`` up to the next: a firmware that needs more is reported as hung."""
     if not counts or ticks < 1:
         raise SimulationError("run_firmware needs encoder counts and at least one tick")
     image = arm.binary(tb.skeleton_elf)
@@ -138,6 +149,9 @@ def run_firmware(tb: TargetBuild, counts: Sequence[tuple[int, int]], ticks: int,
     board = _Board(counts)
     run = FirmwareRun([], [], {}, [], 0)
     tick_addr = syms["tick"]
+    # the instruction count at which the run is stopped as hung, the budget it had, the pc
+    # where it was stopped (-1: not stopped)
+    budget = [INIT_INSTRUCTIONS, INIT_INSTRUCTIONS, -1]
 
     def add_ticks(n: int) -> None:
         t = struct.unpack("<I", uc.mem_read(tick_addr, 4))[0]
@@ -150,6 +164,9 @@ def run_firmware(tb: TargetBuild, counts: Sequence[tuple[int, int]], ticks: int,
 
     def on_insn(uc_: object, address: int, size: int, _u: object) -> None:
         board.now += 1
+        if board.now > budget[0] and budget[2] < 0:
+            budget[2] = address
+            uc.emu_stop()
 
     def on_read(uc_: object, access: int, address: int, size: int, value: int, _u: object) -> None:
         if address == SCS_REG:
@@ -168,6 +185,7 @@ def run_firmware(tb: TargetBuild, counts: Sequence[tuple[int, int]], ticks: int,
         if len(run.match) >= ticks:
             uc.emu_stop()
             return
+        budget[0], budget[1] = board.now + tick_instructions, tick_instructions
         add_ticks(1)
         uc.reg_write(A.UC_ARM_REG_PC, (address + size) | 1)
 
@@ -185,11 +203,10 @@ def run_firmware(tb: TargetBuild, counts: Sequence[tuple[int, int]], ticks: int,
     for a in wfis:
         uc.hook_add(unicorn.UC_HOOK_CODE, on_wfi, begin=a, end=a)
     uc.hook_add(unicorn.UC_HOOK_CODE, on_step, begin=step_fn, end=step_fn)
-    try:
-        uc.emu_start(reset_pc(image), 0xFFFFFFFE, count=0)
-    except unicorn.UcError as exc:
-        raise SimulationError(f"emulation of {tb.skeleton_elf.name} failed at pc=0x"
-                              f"{uc.reg_read(A.UC_ARM_REG_PC):08x}: {exc}") from exc
+    run_bounded(uc, unicorn, reset_pc(image), 0xFFFFFFFE, 0, tb.skeleton_elf.name)
+    if budget[2] >= 0:
+        raise hung(tb.skeleton_elf.name, budget[1], budget[2], syms,
+                   f"after {len(run.match)} of {ticks} ticks")
     if len(run.match) < ticks:
         raise SimulationError(f"{tb.skeleton_elf.name}: stopped after {len(run.match)} of "
                               f"{ticks} ticks")

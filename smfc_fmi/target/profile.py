@@ -7,7 +7,6 @@ whose code ran (self cycles, by the ELF's function symbols), summed over the ste
 from __future__ import annotations
 
 import bisect
-import struct
 from collections import Counter
 from collections.abc import Sequence
 from typing import Any
@@ -16,7 +15,16 @@ from ..build import arm
 from ..build.cc import run
 from ..errors import SimulationError
 from .build import TargetBuild
-from .emulate import IO_BASE, IO_MAGIC, Profiler, _pack, machine, reset_pc
+from .emulate import (
+    Profiler,
+    hung,
+    instruction_budget,
+    load_sequence,
+    machine,
+    reset_pc,
+    run_bounded,
+    steps_done,
+)
 
 
 def functions(tb: TargetBuild) -> tuple[list[int], list[str]]:
@@ -64,20 +72,21 @@ class FunctionProfiler(Profiler):
         self.with_helpers[self._caller] += cycles
 
 
-def profile(tb: TargetBuild, inputs: Sequence[Sequence[int | float]]
+def profile(tb: TargetBuild, inputs: Sequence[Sequence[int | float]],
+            max_instructions: int | None = None
             ) -> tuple[Counter[str], Counter[str], list[int]]:
     """(self cycles per function and cycles with helpers charged to their callers, both summed
-    over the steps, cycles of every step) of the harness image run on ``inputs`` (raw values)."""
-    n_in, n_out, steps = len(tb.plan.inputs), len(tb.plan.outputs), len(inputs)
+    over the steps, cycles of every step) of the harness image run on ``inputs`` (raw values),
+    in at most ``max_instructions`` (default :func:`~.emulate.instruction_budget`)."""
+    steps = len(inputs)
     uc, unicorn, _ = machine(tb.image)
-    in_addr = IO_BASE + 0x100
-    out_addr = in_addr + 4 * max(n_in, 1) * steps
-    flag_addr = out_addr + 4 * n_out * steps
-    uc.mem_map(IO_BASE, (flag_addr + 4 * steps - IO_BASE + 0xFFF) & ~0xFFF)
-    uc.mem_write(IO_BASE, struct.pack("<6I", IO_MAGIC, steps, in_addr, out_addr, flag_addr, 0))
-    uc.mem_write(in_addr, b"".join(_pack(tb.numeric, row) for row in inputs))
+    load_sequence(uc, tb, inputs)
     prof = FunctionProfiler(uc, unicorn, tb)
-    uc.emu_start(reset_pc(tb.image), tb.syms["smfc_bench_done"], count=0)
+    budget = instruction_budget(steps) if max_instructions is None else max_instructions
+    done = tb.syms["smfc_bench_done"]
+    pc = run_bounded(uc, unicorn, reset_pc(tb.image), done, budget, tb.elf.name)
+    if pc != done:
+        raise hung(tb.elf.name, budget, pc, tb.syms, f"after {steps_done(uc)} of {steps} steps")
     if len(prof.cycles) != steps:
         raise SimulationError(f"{tb.elf.name}: {len(prof.cycles)} of {steps} steps profiled")
     return prof.by_function, prof.with_helpers, prof.cycles
