@@ -39,6 +39,8 @@ TIMING = [
     (("ldmia", "r0!, {r8-fp}"), (5, False)),  # r8, r9, sl, fp
     (("stmia", "r0!, {sl-lr}"), (6, False)),  # sl, fp, ip, sp, lr
     (("pop", "{r0, r2-r3, ip-pc}"), (8, True)),
+    (("ldmia", "r0, {sb-ip}"), (5, False)),  # sb (r9), sl, fp, ip
+    (("stmia", "r0!, {r12-sp}"), (3, False)),  # ip, sp
     (("b.n", "1c <x>"), (1, True)),
     (("beq.w", "1c <x>"), (1, True)),
     (("blx", "r3"), (1, True)),
