@@ -65,6 +65,9 @@ class TargetBuild:
 PWM_DIRECTION_PINS = (6, 7, 8, 11, 12, 13)
 #: what the skeleton does when a step raises a flag
 FAULT_ACTIONS = ("zero", "hold")
+#: AS5045 counts per turn (12 bits); the PWM1 clock (PCLK = CCLK / 4) and PWM frequency
+ENC_COUNTS = 4096
+PCLK_HZ, PWM_HZ = 25_000_000, 10_000
 
 
 def _skeleton_context(plan: Plan, numeric: str, encoders: Sequence[str] | None,
@@ -116,7 +119,7 @@ def _skeleton_context(plan: Plan, numeric: str, encoders: Sequence[str] | None,
     for e in encoders:
         if fixed:
             f = fr[f"in:{e}"]
-            enc_scale[e] = round(2 * math.pi / 4096 * 2.0 ** (f + 20))
+            enc_scale[e] = round(2 * math.pi / ENC_COUNTS * 2.0 ** (f + 20))
             r = f"d{e}"
             if r in names_in:
                 rate_scale[r] = round(2.0 ** (fr[f"in:{r}"] - f + 16) / T)
@@ -142,8 +145,8 @@ def _skeleton_context(plan: Plan, numeric: str, encoders: Sequence[str] | None,
             "n_in": len(ins), "n_out": len(outs), "enc_scale": enc_scale,
             "rate_scale": rate_scale, "inv_T": repr(1.0 / T),
             "systick_reload": reload,
-            "enc_counts": 4096, "pwm_hz": 10000, "pclk_hz": 25000000,
-            "pwm_period": 25000000 // 10000}
+            "enc_counts": ENC_COUNTS, "pwm_hz": PWM_HZ, "pclk_hz": PCLK_HZ,
+            "pwm_period": PCLK_HZ // PWM_HZ}
 
 
 def render_skeleton(plan: Plan, numeric: str, encoders: Sequence[str] | None = None,
