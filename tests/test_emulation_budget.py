@@ -168,3 +168,14 @@ def test_a_hung_firmware_step_stops_the_skeleton(tb: tbuild.TargetBuild,
     msg = str(exc.value)
     assert re.fullmatch(r"main_lpc1768\.elf hung: its budget of 40000 instructions ran out at "
                         rf"pc=0x{step:08x} \(hang_step\) after [01] of 2 ticks", msg), msg
+
+
+def test_the_function_profile_in_its_budget(tb: tbuild.TargetBuild) -> None:
+    """Within the default budget the profile adds up to the emulator's cycles, every cycle
+    charged to a named function of the image."""
+    own, charged, cycles = profile(tb, _raw(tb))
+    assert cycles == emulate(tb, _raw(tb)).cycles and len(cycles) == 3
+    assert sum(own.values()) == sum(charged.values()) == sum(cycles)
+    assert own["hang_step"] > 0 and charged["hang_step"] >= own["hang_step"]
+    assert "?" not in own and "?" not in charged
+    assert not any(f.startswith("__") for f, c in charged.items() if c)
