@@ -179,3 +179,11 @@ def test_the_function_profile_in_its_budget(tb: tbuild.TargetBuild) -> None:
     assert own["hang_step"] > 0 and charged["hang_step"] >= own["hang_step"]
     assert "?" not in own and "?" not in charged
     assert not any(f.startswith("__") for f, c in charged.items() if c)
+
+
+def test_an_image_that_ends_before_its_steps(tb: tbuild.TargetBuild) -> None:
+    """Reset straight into smfc_bench_done: the run ends in its budget, with no step done."""
+    done = tb.syms["smfc_bench_done"]
+    early = tb.image[:4] + (done | 1).to_bytes(4, "little") + tb.image[8:]
+    with pytest.raises(SimulationError, match=r"^bench_hang\.elf: 0 of 3 steps ran$"):
+        emulate(dataclasses.replace(tb, image=early), _raw(tb))

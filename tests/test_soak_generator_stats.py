@@ -93,3 +93,17 @@ def test_fault_episodes_at_their_rate() -> None:
     none = generate(PLAN, STEPS, seed=8, model=FaultModel(**QUIET))
     assert not none.faulted.any()
     assert np.allclose(none.inputs, [q.value for q in PLAN.inputs], rtol=1e-15, atol=1e-17)
+
+
+@pytest.mark.parametrize("fault_len", [1, 3])
+def test_fault_episodes_are_at_most_fault_len_long(fault_len: int) -> None:
+    """Every non-finite run of one input is one episode (seeded: no two touch), of 1 to
+    ``fault_len`` steps, and the longest length occurs."""
+    model = FaultModel(**{**QUIET, "fault_rate": 5e-4, "fault_len": fault_len})
+    x = generate(PLAN, STEPS, seed=9, model=model).inputs
+    lengths = []
+    for j in range(x.shape[1]):
+        bad = np.concatenate([[False], ~np.isfinite(x[:, j]), [False]]).astype(int)
+        edges = np.flatnonzero(np.diff(bad))
+        lengths += list(edges[1::2] - edges[::2])
+    assert len(lengths) > 20 and max(lengths) == fault_len and min(lengths) == 1
