@@ -11,6 +11,7 @@ import pytest
 from plants.builders import me_plant
 
 from smfc_fmi.errors import SimulationError
+from smfc_fmi.sim.fmu_component import FmuComponent
 from smfc_fmi.sim.me_component import MeComponent
 
 pytestmark = pytest.mark.c
@@ -43,3 +44,14 @@ def test_the_tolerance_is_relative_above_one(me_fmu: Path) -> None:
         me.do_step(4.0 + 3e-9, 0.01)  # under 4e-9
     finally:
         me.close()
+
+
+def test_close_is_idempotent(me_fmu: Path) -> None:
+    me = MeComponent(me_fmu, "p")
+    me.close()
+    me.close()  # nothing left to terminate or free
+
+
+def test_a_model_exchange_fmu_is_no_co_simulation_component(me_fmu: Path) -> None:
+    with pytest.raises(SimulationError, match="not an FMI 2.0 or 3.0 co-simulation FMU"):
+        FmuComponent(me_fmu, "p")
