@@ -15,6 +15,7 @@ import pytest
 from conftest import require_tool
 
 from smfc_fmi.build import arm
+from smfc_fmi.build.cffi_build import build_controller
 from smfc_fmi.describe import Controller
 from smfc_fmi.errors import SimulationError
 from smfc_fmi.target import build as tbuild
@@ -187,3 +188,15 @@ def test_an_image_that_ends_before_its_steps(tb: tbuild.TargetBuild) -> None:
     early = tb.image[:4] + (done | 1).to_bytes(4, "little") + tb.image[8:]
     with pytest.raises(SimulationError, match=r"^bench_hang\.elf: 0 of 3 steps ran$"):
         emulate(dataclasses.replace(tb, image=early), _raw(tb))
+
+
+def test_a_long_run_keeps_its_regions_apart(tb: tbuild.TargetBuild) -> None:
+    """40 distinct steps: the inputs, outputs and flags of the test window do not overlap and
+    fit in it, every step equals the host build's on the same raw inputs."""
+    rows = [[(k * 997) % 4001 - 2000, 3 * k - 60] for k in range(40)]
+    em = emulate(tb, rows, profile=False)
+    host = build_controller(tb.plan, "q16.16")
+    host.reset()
+    expected = [host.step_raw(r) for r in rows]
+    assert em.outputs == [y for y, _ in expected] and em.flags == [f for _, f in expected]
+    assert len(set(em.outputs)) == 40
