@@ -90,3 +90,14 @@ def test_a_loop_costs_its_trm_cycles_on_the_emulated_core() -> None:
     assert prof.taken_branches == [2]
     assert prof.cycles == [12 + 2 + 1 + 3 * 2 + 2 * BRANCH_P] == [25]
     assert prof.flash_reads == [0]  # the ldr reads SRAM
+
+
+def test_a_block_seen_again_with_another_size_is_recounted() -> None:
+    """The profiler caches each block's cost by its start; unicorn may translate the same
+    start again with another length (a block cut at a stop): that one is counted as it is."""
+    uc, unicorn, _ = machine(struct.pack("<2I", 0x10001000, 0x09) + bytes(32))
+    insns = {a: (2, 1, False) for a in range(0x08, 0x28, 2)}
+    prof = Profiler(uc, unicorn, insns, 0x08, 0x20)
+    for address, size in [(0x08, 2), (0x10, 8), (0x10, 4), (0x10, 8), (0x20, 2)]:
+        prof._block(uc, address, size, None)
+    assert prof.instructions == [1 + 4 + 2 + 4] and prof.cycles == [11]
