@@ -401,14 +401,14 @@ def _system(fs: Mapping[str, Any]) -> FuzzySystem:
     return FuzzySystem(
         name=fs["name"], type=fs["type"], tnorm=fs["tnorm"], no_fire=float(fs["no_fire"]),
         inputs=tuple(_variable(i) for i in fs["inputs"]), antecedents=_tuples(fs["antecedents"]),
-        order=int(fs.get("order", 0)),
+        order=fs.get("order", 0),  # checked as 0 or 1 by _validate_system
         consequents=_tuples(fs.get("consequents", [])), c_lo=_tuples(fs.get("c_lo", [])),
         c_hi=_tuples(fs.get("c_hi", [])), reducer=fs.get("reducer", ""), q=float(fs.get("q", 0.5)),
         weights=tuple(float(w) for w in fs.get("weights", [])),
         connectives=tuple(fs.get("connectives", [])), snorm=fs.get("snorm", "max"),
         output=None if out is None else _variable(out), implication=fs.get("implication", ""),
         aggregation=fs.get("aggregation", ""), defuzz=fs.get("defuzz", ""),
-        resolution=int(fs.get("resolution", 0)))
+        resolution=fs.get("resolution", 0))  # checked as an integer by _validate_mamdani
 
 
 def _step(s: Mapping[str, Any]) -> Step:
@@ -522,9 +522,10 @@ def _validate_mamdani(fs: FuzzySystem, where: str) -> None:
     _one_of(f"{where}.aggregation", fs.aggregation, catalog.AGGREGATIONS)
     if fs.type == "mamdani":
         _one_of(f"{where}.defuzz", fs.defuzz, catalog.DEFUZZ)
-    if isinstance(fs.resolution, bool) or not 2 <= fs.resolution <= catalog.MAX_RESOLUTION:
+    if isinstance(fs.resolution, bool) or not isinstance(fs.resolution, int) \
+            or not 2 <= fs.resolution <= catalog.MAX_RESOLUTION:
         raise DescriptionError(f"{where}.resolution", fs.resolution,
-                               f"must be in [2, {catalog.MAX_RESOLUTION}]")
+                               f"must be an integer in [2, {catalog.MAX_RESOLUTION}]")
     m = len(fs.output.mfs)
     if len(fs.consequents) != fs.n_rules or not all(
             isinstance(c, int) and not isinstance(c, bool) and 0 <= c < m for c in fs.consequents):
@@ -562,8 +563,8 @@ def _validate_system(fs: FuzzySystem) -> None:
     elif fs.type == "t1_wavg":
         if len(fs.consequents) != n:
             raise DescriptionError(f"{where}.consequents", len(fs.consequents), f"one per rule ({n})")
-        if fs.order not in (0, 1):
-            raise DescriptionError(f"{where}.order", fs.order, "must be 0 or 1")
+        if type(fs.order) is not int or fs.order not in (0, 1):
+            raise DescriptionError(f"{where}.order", fs.order, "must be the integer 0 or 1")
         width = len(fs.inputs) + 1
         if fs.order and any(not isinstance(c, tuple) or len(c) != width for c in fs.consequents):
             raise DescriptionError(f"{where}.consequents", "rows",
