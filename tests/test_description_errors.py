@@ -997,7 +997,10 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
          r"^fuzzy_system\[g\]\.inputs\[x\]\.mfs\[A\]$"),
         ("fixed_breakpoints", lambda: fx.fuzzy_system(_far.lower()), r"^fuzzy_system\[f\]\.inputs\[x\]$"),
         ("fixed_not_t1", lambda: fx.fuzzy_system(it2().lower()), r"^fuzzy_system\[g\]\.type$"),
-        ("fixed_tsk_range", lambda: fx.fuzzy_system(_tsk(0.0, 1e9, rng=(-3e4, 3e4)).lower()),
+        # 2 rules, outputs up to 3.3e9: the sums fit at f = 0 (2 (3.3e9 + 1) < 2^33), a Q31.0 not
+        ("fixed_tsk_range", lambda: fx.fuzzy_system(_tsk(0.0, 1e5, rng=(-3e4, 3e4)).lower()),
+         r"^fuzzy_system\[f\]\.consequents$"),
+        ("fixed_tsk_sum", lambda: fx.fuzzy_system(_tsk(0.0, 1e9, rng=(-3e4, 3e4)).lower()),
          r"^fuzzy_system\[f\]\.consequents$"),
         ("fixed_tsk_coef", lambda: fx.fuzzy_system(_tsk(0.0, 3e4, rng=(-3e4, 3e4)).lower(),
                                                    [(-1e-6, 1e-6)]),

@@ -247,14 +247,23 @@ def _inputs(fs: FuzzySystem, where: str) -> list[dict[str, Any]]:
     return inputs
 
 
-def _wavg_frac(lo: float, hi: float, n: int) -> int:
+def _sum_frac(lo: float, hi: float, n: int, limit: float, where: str, what: str) -> int:
+    """The finest format f (at most frac_for(lo, hi), at least 0) of values in [lo, hi] with
+    n (max|v| 2^f + 1) < ``limit``; a DescriptionError naming ``where`` when even f = 0 fails."""
+    rmax = max(abs(lo), abs(hi))
+    fy = frac_for(lo, hi)
+    while fy > 0 and n * (rmax * 2.0**fy + 1.0) >= limit:
+        fy -= 1
+    if n * (rmax * 2.0**fy + 1.0) >= limit:
+        raise DescriptionError(f"{where}.consequents", rmax, f"{n} rules with consequents up to "
+                               f"this magnitude do not fit {what}")
+    return fy
+
+
+def _wavg_frac(lo: float, hi: float, n: int, where: str = "fuzzy_system") -> int:
     """The finest format of a weighted average of values in [lo, hi] with n Q2.30 firings
     whose sums stay exact: n 2^30 (max|v| 2^f + 1) < 2^63."""
-    fy = frac_for(lo, hi)
-    rmax = max(abs(lo), abs(hi))
-    while fy > 0 and n * 2.0**30 * (rmax * 2.0**fy + 1.0) >= 2.0**63:
-        fy -= 1
-    return fy
+    return _sum_frac(lo, hi, n, 2.0**(63 - 30), where, "the fixed-point weighted average")
 
 
 def fuzzy_system(fs: FuzzySystem, arg_ranges: list[tuple[float, float]] | None = None) -> dict[str, Any]:
@@ -271,7 +280,7 @@ def fuzzy_system(fs: FuzzySystem, arg_ranges: list[tuple[float, float]] | None =
     if not order:
         cons = [float(c) for c in fs.consequents]
         lo, hi = min(cons + [nf]), max(cons + [nf])
-        fy = _wavg_frac(lo, hi, n)
+        fy = _wavg_frac(lo, hi, n, where)
         return {"inputs": inputs, "frac": fy, "lo": lo, "hi": hi, "order": 0,
                 "cons": [q_raw(c, fy) for c in cons], "no_fire": q_raw(nf, fy)}
     rows = [[float(v) for v in r] for r in fs.consequents]
@@ -289,7 +298,7 @@ def fuzzy_system(fs: FuzzySystem, arg_ranges: list[tuple[float, float]] | None =
         bounds.append((blo, bhi))
     lo = min([b[0] for b in bounds] + [nf])
     hi = max([b[1] for b in bounds] + [nf])
-    fy = _wavg_frac(lo, hi, n)
+    fy = _wavg_frac(lo, hi, n, where)
     if max(abs(lo), abs(hi)) > limit(fy):
         raise DescriptionError(f"{where}.consequents", [lo, hi], "first-order rule outputs "
                                "exceed the fixed-point range")
@@ -332,14 +341,7 @@ def it2_system(fs: FuzzySystem, runtime: tuple[float, float] | None = None) -> d
 
 def _reducer_frac(lo: float, hi: float, n: int, where: str) -> int:
     """The finest output format with n max|c| < 2^31 (exact fixed-point reducer sums)."""
-    rmax = max(abs(lo), abs(hi))
-    fy = frac_for(lo, hi)
-    while fy > 0 and n * (rmax * 2.0**fy + 1.0) >= IT2_SUM_LIMIT:
-        fy -= 1
-    if n * (rmax * 2.0**fy + 1.0) >= IT2_SUM_LIMIT:
-        raise DescriptionError(f"{where}.consequents", rmax, f"{n} rules with consequents up to "
-                               "this magnitude do not fit the fixed-point reducers")
-    return fy
+    return _sum_frac(lo, hi, n, IT2_SUM_LIMIT, where, "the fixed-point reducers")
 
 
 def mamdani_system(fs: FuzzySystem) -> dict[str, Any]:
