@@ -201,16 +201,16 @@ def _iv_sign(a: Interval) -> Interval:
     return (-1.0 if a[0] < 0 else (0.0 if a[1] >= 0 else -1.0)), (1.0 if a[1] > 0 else 0.0)
 
 
+#: exp with C's overflow to inf: the reference and (monotone) the bounds of its intervals
+_ex = _ieee(math.exp)
+
+
 def _iv_exp(a: Interval) -> Interval:
-    return (math.exp(a[0]) if a[0] < 700 else math.inf), (math.exp(a[1]) if a[1] < 700 else math.inf)
+    return _ex(a[0]), _ex(a[1])
 
 
 def _ln(v: float) -> float:
     return math.log(v) if v > 0.0 else -math.inf
-
-
-def _ex(v: float) -> float:
-    return math.exp(v) if v < 700 else math.inf
 
 
 def _iv_pow(x: Interval, a: Interval) -> Interval:
@@ -338,7 +338,7 @@ OPS: Mapping[str, Op] = {o.name: o for o in (
        c="sat", doc="sat(x) = clip(x, -1, 1) (2.37)"),
     Op("sin", 1, _ieee(math.sin), lambda a: (-1.0, 1.0), c="sin"),
     Op("cos", 1, _ieee(math.cos), lambda a: (-1.0, 1.0), c="cos"),
-    Op("exp", 1, _ieee(math.exp), _iv_exp, c="exp"),
+    Op("exp", 1, _ex, _iv_exp, c="exp"),
     Op("tanh", 1, math.tanh, lambda a: (math.tanh(a[0]), math.tanh(a[1])), c="tanh"),
     Op("sqrt", 1, _ieee(math.sqrt),
        lambda a: (math.sqrt(max(a[0], 0.0)), math.sqrt(max(a[1], 0.0))), c="sqrt",
