@@ -159,7 +159,8 @@ def test_archive_layout_fmi2(plant: Path, controllers: dict[str, Path]) -> None:
             "sources/smfc_fmi2.c", f"sources/{ident}.c", "sources/fmi2Functions.h"} <= names
     assert "t0 + k*T" in doc and "[t, t+h)" in doc
     assert html.escape(fmub.FMU_STATE_NOTE) in doc
-    assert '<File name="smfc_fmi2.c"/>' in xml and 'stepSize="0.001"' in xml
+    assert '<File name="smfc_fmi2.c"/>' in xml
+    assert '<DefaultExperiment startTime="0.0" stepSize="0.001"/>' in xml
 
 
 def test_model_description_fmi3(fmus: dict[str, Path]) -> None:
