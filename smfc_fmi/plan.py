@@ -318,7 +318,7 @@ class Plan:
                 name=data["name"], sample_time=float(data["sample_time"]),
                 description=data.get("description", ""),
                 inputs=tuple(_quantity(q) for q in data["inputs"]),
-                outputs=tuple(Output(o["name"], int(o["vr"]), _tuples(o["expr"]),
+                outputs=tuple(Output(o["name"], o["vr"], _tuples(o["expr"]),
                                      o.get("unit", ""), o.get("description", ""))
                               for o in data["outputs"]),
                 parameters=tuple(_quantity(q) for q in data["parameters"]),
@@ -387,7 +387,7 @@ def _plain(x: Any) -> Any:
 
 
 def _quantity(q: Mapping[str, Any]) -> Quantity:
-    return Quantity(q["name"], int(q["vr"]), float(q["value"]), float(q["min"]), float(q["max"]),
+    return Quantity(q["name"], q["vr"], float(q["value"]), float(q["min"]), float(q["max"]),
                     q.get("unit", ""), q.get("description", ""), bool(q.get("tunable", True)))
 
 
@@ -607,6 +607,8 @@ def _validate(p: Plan) -> None:
             if key in seen:
                 raise DescriptionError(f"{section[:-1]}.name", q.name, f"already used by a {seen[key]}")
             seen[key] = section[:-1]
+            if type(q.vr) is not int or q.vr < 0:
+                raise DescriptionError(f"{section[:-1]}[{q.name}].vr", q.vr, "must be an integer >= 0")
             if q.vr in vrs:
                 raise DescriptionError(f"{section[:-1]}[{q.name}].vr", q.vr, "value reference used twice")
             vrs.add(q.vr)

@@ -898,6 +898,8 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
         ("plan_no_inputs", PD(_set("inputs", [])), r"^controller\[base\]\.inputs$"),
         ("plan_dup_name", PD(_set("parameters/0/name", "x")), r"^parameter\.name$"),
         ("plan_dup_vr", PD(_set("parameters/0/vr", 1)), r"^parameter\[k\]\.vr$"),
+        ("plan_vr_float", PD(_set("parameters/0/vr", 7.5)), r"^parameter\[k\]\.vr$"),
+        ("plan_output_vr_text", PD(_set("outputs/0/vr", "9")), r"^output\[u\]\.vr$"),
         ("plan_value", PD(_set("states/0/value", 3.0)), r"^state\[z\]\.value$"),
         ("plan_value_below", PD(_set("states/0/value", -1.5)), r"^state\[z\]\.value$"),
         ("plan_value_nan", PD(_set("inputs/0/value", "nan")), r"^input\[x\]\.value$"),
