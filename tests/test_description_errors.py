@@ -876,6 +876,13 @@ def cases(tmp: Path) -> list[tuple[str, Callable[[], Any], str]]:
          r"^fuzzy_system\[f\]\.inputs\[x\]\.mfs\[A\]\.shape$"),
         ("system_args", PD(_set("fuzzy_systems/0/inputs/0/mfs/0/args", [["a", 0.0]])),
          r"^fuzzy_system\[f\]\.inputs\[x\]\.mfs\[A\]\.args$"),
+        # names in another order or one too many: the coefficients would still compute
+        ("system_args_names", PD(_set("fuzzy_systems/0/inputs/0/mfs/0/args",
+                                      [["b", 0.0], ["a", -1.0], ["c", 1.0]])),
+         r"^fuzzy_system\[f\]\.inputs\[x\]\.mfs\[A\]\.args$"),
+        ("system_args_extra", PD(_set("fuzzy_systems/0/inputs/0/mfs/0/args",
+                                      [["a", -1.0], ["b", 0.0], ["c", 1.0], ["d", 2.0]])),
+         r"^fuzzy_system\[f\]\.inputs\[x\]\.mfs\[A\]\.args$"),
         ("system_it2_mf", PD(lambda d: d["fuzzy_systems"][0]["inputs"][0]["mfs"].__setitem__(
             0, d["fuzzy_systems"][1]["inputs"][0]["mfs"][0])), r"^fuzzy_system\[f\]\.inputs\[x\]\.mfs\[A\]$"),
         ("system_no_rules", PD(_set("fuzzy_systems/0/antecedents", [])), r"^fuzzy_system\[f\]\.antecedents$"),
