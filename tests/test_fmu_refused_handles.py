@@ -5,14 +5,14 @@ array variables:
   reference belongs to the array, it is no variable of its own) or an unknown value reference:
   Error, one message naming the function and the value reference, no value set or written
   (Float64 and Float32 FMUs);
-- FMI 2 / FMI 3 SerializeFMUState of a state that is NULL, freed, or was never returned by
-  GetFMUState: Error with the logged message, the buffer untouched, no crash, the instance
-  unharmed.
+- FMI 2 / FMI 3 SerializedFMUStateSize and SerializeFMUState of a state that is NULL, freed,
+  or was never returned by GetFMUState: Error with the logged message, the size and the buffer
+  untouched, no crash, the instance unharmed.
 """
 
 from __future__ import annotations
 
-from ctypes import POINTER, c_char, c_double, c_float, c_size_t, c_ubyte, c_uint, c_void_p, cast
+from ctypes import POINTER, byref, c_char, c_double, c_float, c_size_t, c_ubyte, c_uint, c_void_p, cast
 from typing import Any
 
 import pytest
@@ -118,12 +118,13 @@ def test_fmi3_element_value_references_refused(numeric: str, instances: dict) ->
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_serialize_refuses_states_not_of_this_instance(version: int, instances: dict) -> None:
-    """SerializeFMUState with a NULL state, a freed one, or a pointer GetFMUState never
-    returned: Error, one message naming the function, the buffer untouched; the live state
-    still serializes and the instance steps on."""
+    """SerializedFMUStateSize and SerializeFMUState with a NULL state, a freed one, or a
+    pointer GetFMUState never returned: Error, one message naming the function, the size and
+    the buffer untouched; the live state still serializes and the instance steps on."""
     r = instances[("float64", version)]
     fn = "fmi2SerializeFMUstate" if version == 2 else "fmi3SerializeFMUState"
-    ser = getattr(r.dll, fn)
+    size_fn = "fmi2SerializedFMUstateSize" if version == 2 else "fmi3SerializedFMUStateSize"
+    ser, sizer = getattr(r.dll, fn), getattr(r.dll, size_fn)
     byte = c_char if version == 2 else c_ubyte
     _fresh(r)
     status, live = get_state(r)
@@ -136,6 +137,12 @@ def test_serialize_refuses_states_not_of_this_instance(version: int, instances: 
     assert free_state(r, stale) == 0
     foreign = (c_ubyte * n)()  # memory the FMU never handed out
     for bad in (c_void_p(), c_void_p(stale_ptr), cast(foreign, c_void_p)):
+        r.messages.clear()
+        size = c_size_t(12345)
+        assert sizer(r.c, bad, byref(size)) == ERROR
+        assert size.value == 12345
+        assert [(s, m) for s, _, m in r.messages] == [
+            (ERROR, f"{size_fn}: not an FMU state of this instance (NULL, freed or foreign)")]
         r.messages.clear()
         buf = (byte * n).from_buffer_copy(b"\xa5" * n)
         assert ser(r.c, bad, cast(buf, POINTER(byte)), c_size_t(n)) == ERROR
