@@ -173,7 +173,8 @@ class CompiledSystem:
     """A :class:`Program` loaded for the C master at macro step ``h`` over ``steps`` steps.
 
     :meth:`run` takes one start-value set per run (``{component: {variable: value}}``, set
-    after the components' own start values) and returns one :class:`Trajectory` or
+    after the components' own start values) and returns one :class:`Trajectory` (its
+    ``warnings``: the get/set/initialisation calls of the run that returned Warning) or
     :class:`SimulationError` per run. One call at a time per object (the loaded FMUs hold the
     instances of the current run); use one object per thread or process.
     """
@@ -291,7 +292,7 @@ class CompiledSystem:
         if res.status == lib.SMFC_CM_OK:
             cols = {"time": self.time}
             cols.update({s: rows[:, i].copy() for i, s in enumerate(self.program.record)})
-            return Trajectory(cols)
+            return Trajectory(cols, warnings=int(res.warnings))
         if res.status == lib.SMFC_CM_NONFINITE:
             return SimulationError(f"run[{name}]: non-finite signal at t = {t!r}")
         msg = string(res.message).decode(errors="replace")

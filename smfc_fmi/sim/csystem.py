@@ -156,7 +156,7 @@ class CompiledSystemMaster(CompiledSystem):
         stopped = f"non-finite {', '.join(bad)} at t = {float(self.time[n - 1])!r}"
         cols = {"time": self.time[:n].copy(), **{s: rows[:n, i].copy()
                                                 for i, s in enumerate(names)}}
-        return Trajectory(cols, stopped)
+        return Trajectory(cols, stopped, int(res.warnings))
 
     def trajectory(self, start: Mapping[str, Mapping[str, float]] | None = None) -> Trajectory:
         """One run (``start``: extra start values per component); an FMI failure raises."""

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -17,11 +17,19 @@ from .component import Component
 
 @dataclass
 class Trajectory:
-    """Sampled closed-loop signals: ``time`` and one array per named column."""
+    """Sampled closed-loop signals: ``time`` and one array per named column.
+
+    ``warnings`` counts the FMI calls of the run that returned Warning (for example a
+    controller input outside its declared range, clamped): the get, set, setup and
+    initialisation calls of every FMU component, on the compiled master and on the Python
+    master alike (a component that reports no FMI status, such as the SIL controller, adds 0).
+    It is not a column: the CSV and equality leave it out."""
 
     columns: dict[str, np.ndarray]
     #: why a system run ended early (a non-finite signal), None when it ran to the end
     stopped: str | None = None
+    #: FMI calls of the run that returned Warning (see above)
+    warnings: int = field(default=0, compare=False)
 
     @property
     def time(self) -> np.ndarray:
@@ -48,6 +56,12 @@ class Trajectory:
         return cls({n: np.array([float(r[i]) for r in rows[1:]]) for i, n in enumerate(rows[0])})
 
 
+def warning_count(components: Iterable[object]) -> int:
+    """The FMI calls that returned Warning, summed over ``components`` (their ``warnings``
+    count, as :class:`.fmu_component.FmuComponent` keeps it; 0 for one without)."""
+    return sum(int(getattr(c, "warnings", 0)) for c in components)
+
+
 def closed_loop(run: Run, controller: Component, plant: Component, h: float,
                 progress: Callable[[float], None] | None = None,
                 delay: Callable[[], float] | None = None) -> Trajectory:
@@ -59,6 +73,7 @@ def closed_loop(run: Run, controller: Component, plant: Component, h: float,
 
     Columns: time, the plant outputs named in ``run.measure``/``run.track``, the references, and
     every controller output (prefixed by nothing; names are unique in a run).
+    :attr:`Trajectory.warnings`: :func:`warning_count` of the controller and the plant.
     """
     n = int(round(run.stop_time / h))
     if n <= 0 or not math.isclose(n * h, run.stop_time, rel_tol=1e-9, abs_tol=1e-12):
@@ -101,4 +116,5 @@ def closed_loop(run: Run, controller: Component, plant: Component, h: float,
         progress(1.0)
     names = ["time", *y_names, *ref_names, *c_outs]
     table = np.array(rows, dtype=float).reshape(len(rows), len(names))
-    return Trajectory({name: table[:, i].copy() for i, name in enumerate(names)})
+    return Trajectory({name: table[:, i].copy() for i, name in enumerate(names)},
+                      warnings=warning_count((controller, plant)))

@@ -37,7 +37,7 @@ from .component import Component
 from .csystem import compilable, run_system_compiled
 from .evaluate import check_engine
 from .fmu_component import FmuComponent
-from .loop import Trajectory
+from .loop import Trajectory, warning_count
 from .plant import copy_plant_fmu, plant_component
 from .sil import SteppedController
 
@@ -213,7 +213,8 @@ def simulate_system(system: System, comps: Mapping[str, Component],
         progress(1.0)
     names = ["time", *(f"{k}.{p}" for k, ps in cols for p in ps), *(f"{k}.flags" for k in flagged)]
     table = np.array(rows, dtype=float).reshape(len(rows), len(names))
-    return Trajectory({nm: table[:, i].copy() for i, nm in enumerate(names)}, stopped)
+    return Trajectory({nm: table[:, i].copy() for i, nm in enumerate(names)}, stopped,
+                      warning_count(comps.values()))
 
 
 def _grid(h: float, n: int, jacobi: bool) -> list[float]:

@@ -65,7 +65,7 @@ def run_by_system(run: Run, fmu_dir: Path | None = None,
     cols = {"time": traj.time, **{y: traj[f"plant.{y}"] for y in y_names},
             **{r: traj[f"references.{r}"] for r in run.references},
             **{o[0]: traj[f"controller.{o[0]}"] for o in run.controller.outputs}}
-    return Trajectory(cols, traj.stopped)
+    return Trajectory(cols, traj.stopped, traj.warnings)
 
 
 __all__ = ["max_common_difference", "run_by_system", "system_entry"]
