@@ -147,7 +147,7 @@ def test_init_configures_clocks_pins_pwm_and_systick(build) -> None:
     """What the skeleton writes before its first tick, against the manual: PLL0 from the
     12 MHz crystal at FCCO = 2 M f / N within 275-550 MHz, CCLK = FCCO / 3 = 100 MHz with 5
     clocks per flash access; PLL0CON enable then connect, each followed by the feed sequence;
-    PCLK = CCLK / 4 for PWM1, 10 kHz PWM (MR0 + 1 = 2500 counts) reset on MR0, single-edge
+    PCLK = CCLK / 4 for PWM1 and every other PCLKSEL0 peripheral, 10 kHz PWM (MR0 + 1 = 2500 counts) reset on MR0, single-edge
     PWM1.1 and PWM1.2 on P2.0 and P2.1, counter and PWM mode on; the encoder CSn and CLK pins
     outputs idling high, DO0 and DO1 inputs; the direction pins outputs; SysTick every T from
     the core clock with its interrupt."""
@@ -165,7 +165,7 @@ def test_init_configures_clocks_pins_pwm_and_systick(build) -> None:
     for i in [order.index(PLL0CFG), *con]:
         assert w[i + 1:i + 3] == [(PLL0FEED, 0xAA), (PLL0FEED, 0x55)], i
     assert order.index(PLL0CFG) < con[0] < order.index(CCLKCFG) < con[1]  # divide, then connect
-    assert (last[PCLKSEL0] >> 12) & 3 == 0  # PCLK_PWM1 = CCLK / 4
+    assert last[PCLKSEL0] == 0  # every PCLKSEL0 peripheral (PCLK_PWM1 too) at CCLK / 4
     pclk = cclk / 4
     assert last[FIO0DIR] & 0x3C0 == 0xC0
     assert w[order.index(FIO0SET)][1] & 0xC0 == 0xC0 and order.index(FIO0SET) < order.index(FIO0CLR)
