@@ -144,13 +144,13 @@ CRYSTAL, SAMPLE_TIME = 12e6, 0.015
 
 
 def test_init_configures_clocks_pins_pwm_and_systick(build) -> None:
-    """What the skeleton writes before its first tick, against the manual: PLL0 from the
-    12 MHz crystal at FCCO = 2 M f / N within 275-550 MHz, CCLK = FCCO / 3 = 100 MHz with 5
-    clocks per flash access; PLL0CON enable then connect, each followed by the feed sequence;
-    PCLK = CCLK / 4 for PWM1 and every other PCLKSEL0 peripheral, 10 kHz PWM (MR0 + 1 = 2500
-    counts) reset on MR0, single-edge PWM1.1 and PWM1.2 on P2.0 and P2.1, counter and PWM mode on; the encoder CSn and CLK pins
-    outputs idling high, DO0 and DO1 inputs; the direction pins outputs; SysTick every T from
-    the core clock with its interrupt."""
+    """What the skeleton writes before its first tick, against the manual: PLL0 from the 12 MHz
+    crystal at FCCO = 2 M f / N within 275-550 MHz, CCLK = FCCO / 3 = 100 MHz with 5 clocks
+    per flash access; PLL0CON enable then connect, each followed by the feed sequence; PCLK =
+    CCLK / 4 for PWM1 and every other PCLKSEL0 peripheral, 10 kHz PWM (MR0 + 1 = 2500 counts)
+    reset on MR0, single-edge PWM1.1 and PWM1.2 on P2.0 and P2.1, counter and PWM mode on;
+    the encoder CSn and CLK pins outputs idling high, DO0 and DO1 inputs; the direction pins
+    outputs; SysTick every T from the core clock with its interrupt."""
     w = run_firmware(build, COUNTS[:1], ticks=1).init_writes
     last = dict(w)
     order = [a for a, _ in w]
