@@ -142,6 +142,15 @@ def require_tool(name: str, *fallbacks: str | Path) -> str:
     return path
 
 
+def require_unicorn() -> None:
+    """The unicorn emulator (the LPC1768 target runs): skips locally when missing, fails in CI."""
+    if importlib.util.find_spec("unicorn") is None:
+        msg = "the unicorn emulator (pip install unicorn) is not installed"
+        if os.environ.get("SMFC_REQUIRE_TOOLS") or os.environ.get("CI"):
+            pytest.fail(msg)
+        pytest.skip(msg)
+
+
 EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
 
 

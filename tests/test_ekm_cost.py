@@ -8,11 +8,8 @@ EKM_OVER_KM times the same step reduced by KM, at every input. Counted on the em
 
 from __future__ import annotations
 
-import importlib.util
-import os
-
 import pytest
-from conftest import require_tool
+from conftest import require_tool, require_unicorn
 
 import smfc_fmi as sf
 from smfc_fmi.backends.fixed import formats, q_raw
@@ -48,9 +45,7 @@ def _plan(reducer: str) -> Plan:
 @pytest.mark.parametrize("numeric", ["float32", "q16.16"])
 def test_ekm_costs_no_more_than_km(tmp_path, numeric: str) -> None:
     require_tool("arm-none-eabi-gcc")
-    if importlib.util.find_spec("unicorn") is None:
-        (pytest.fail if os.environ.get("SMFC_REQUIRE_TOOLS") or os.environ.get("CI")
-         else pytest.skip)("the unicorn emulator (pip install unicorn) is not installed")
+    require_unicorn()
     runs = {}
     for reducer in ("km", "ekm"):
         plan = _plan(reducer)

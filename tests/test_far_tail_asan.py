@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 from test_fix_q_exact import QMAX, exp2n, round_shr
-from test_generic_engines_asan import run_harness
+from test_generic_engines_asan import HEAP_DUP, run_harness
 
 pytestmark = pytest.mark.c
 
@@ -23,16 +23,7 @@ HARNESS = r"""
 #include <stdlib.h>
 #include <string.h>
 #include "smfc_fuzzy_q.h"
-static void *dup(const void *p, size_t n, size_t size)
-{
-    void *q = malloc(n * size);
-    if (q == NULL) {
-        exit(2);
-    }
-    memcpy(q, p, n * size);
-    return q;
-}
-#define DUP(a, n) dup((a), (n), sizeof *(a))
+@HEAP_DUP@
 int main(void)
 {
     static const smfc_mf_q mf0[2] = {{SMFC_MF_GAUSS, {-2147483647, @S0@, 0, 0}, {30, 0}},
@@ -55,7 +46,7 @@ int main(void)
     printf("%u %ld %ld %ld\n", flags, (long)y, (long)f[0], (long)f[1]);
     return 0;
 }
-"""
+""".replace("@HEAP_DUP@", HEAP_DUP)
 
 
 def test_far_tail_reads_only_its_tables(tmp_path: Path) -> None:

@@ -8,12 +8,10 @@ Counted on the emulated LPC1768 (deterministic cycle model, smfc_fmi.target.cort
 
 from __future__ import annotations
 
-import importlib.util
 import itertools
-import os
 
 import pytest
-from conftest import require_tool
+from conftest import require_tool, require_unicorn
 
 import smfc_fmi as sf
 from smfc_fmi.backends.fixed import formats, q_raw
@@ -55,9 +53,7 @@ def _plan() -> sf.Plan:
 
 def test_the_far_tail_fallback_costs_two_passes(tmp_path) -> None:
     require_tool("arm-none-eabi-gcc")
-    if importlib.util.find_spec("unicorn") is None:
-        (pytest.fail if os.environ.get("SMFC_REQUIRE_TOOLS") or os.environ.get("CI")
-         else pytest.skip)("the unicorn emulator (pip install unicorn) is not installed")
+    require_unicorn()
     plan = _plan()
     for fs in plan.fuzzy_systems:  # the points take the paths they are meant to
         ref = T1System(fs)

@@ -8,15 +8,13 @@ Q16.16 build bit-exact on the emulated Cortex-M3 and its cost for one and two lo
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import os
 import random
 import re
 
 import numpy as np
 import pytest
-from conftest import ROOT, float32_worst_relative, load_example, lockstep, require_tool
+from conftest import ROOT, float32_worst_relative, load_example, lockstep, require_tool, require_unicorn
 
 import smfc_fmi as sf
 from smfc_fmi import DescriptionError, catalog
@@ -364,13 +362,6 @@ def test_fmu_equals_sil_and_q16_within_bound(summary) -> None:
 TWO_LOOPS_MAX = int(0.015 * 0.015 * 100e6)
 
 
-def _need_unicorn() -> None:
-    if importlib.util.find_spec("unicorn") is None:
-        if os.environ.get("SMFC_REQUIRE_TOOLS") or os.environ.get("CI"):
-            pytest.fail("the unicorn emulator (pip install unicorn) is not installed")
-        pytest.skip("unicorn not installed")
-
-
 def _two_loops() -> sf.Controller:
     c = sf.Controller("fel_two", 0.015, description="two FEL loops (the helicopter's pitch, yaw)")
     for k in ("pitch", "yaw"):
@@ -391,7 +382,7 @@ def test_q16_build_bit_exact_on_the_cortex_m3_and_cheap(tmp_path) -> None:
     from smfc_fmi.sim.target import target_report
 
     require_tool("arm-none-eabi-gcc")
-    _need_unicorn()
+    require_unicorn()
     one = target_report(EX.RUN.controller.lower(), "q16.16", tmp_path / "one", run=EX.RUN,
                         steps=1000, profile_steps=100)
     assert one["bit_exact"] and one["mismatched_steps"] == 0 and one["steps"] == 1000

@@ -24,6 +24,20 @@ from smfc_fmi.paths import runtime_dir
 
 pytestmark = pytest.mark.c
 
+#: C: DUP(a, n), a heap copy of exactly n elements of a (the sanitizer sees every overrun)
+HEAP_DUP = r"""/* a heap copy of exactly n elements of size `size` */
+static void *dup(const void *p, size_t n, size_t size)
+{
+    void *q = malloc(n * size);
+    if (q == NULL) {
+        exit(2);
+    }
+    memcpy(q, p, n * size);
+    return q;
+}
+#define DUP(a, n) dup((a), (n), sizeof *(a))
+"""
+
 HARNESS = r"""
 #include <stdio.h>
 #include <stdlib.h>
@@ -40,18 +54,7 @@ typedef smfc_it2_input_f input_t;
 typedef smfc_real value_t;
 #endif
 
-/* a heap copy of exactly n elements of size `size` */
-static void *dup(const void *p, size_t n, size_t size)
-{
-    void *q = malloc(n * size);
-    if (q == NULL) {
-        exit(2);
-    }
-    memcpy(q, p, n * size);
-    return q;
-}
-#define DUP(a, n) dup((a), (n), sizeof *(a))
-
+@HEAP_DUP@
 int main(void)
 {
 #ifdef ENGINE_Q
@@ -117,7 +120,7 @@ int main(void)
 #endif
     return 0;
 }
-"""
+""".replace("@HEAP_DUP@", HEAP_DUP)
 
 #: engine -> (numeric, define, runtime sources, the expected output)
 ENGINES = {

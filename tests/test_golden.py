@@ -9,12 +9,11 @@ tests/golden/record.py. A recorded run or numeric that disappears fails, it is n
 from __future__ import annotations
 
 import importlib.util
-import os
 import sys
 from pathlib import Path
 
 import pytest
-from conftest import require_tool
+from conftest import require_tool, require_unicorn
 
 from smfc_fmi.errors import DescriptionError
 
@@ -107,13 +106,6 @@ def test_sil_trace_is_bit_identical(key: str) -> None:
     assert (now["flag_steps"], now["flags_or"]) == (then["flag_steps"], then["flags_or"]), where
 
 
-def _need_unicorn() -> None:
-    if importlib.util.find_spec("unicorn") is None:
-        if os.environ.get("SMFC_REQUIRE_TOOLS") or os.environ.get("CI"):
-            pytest.fail("the unicorn emulator (pip install unicorn) is not installed")
-        pytest.skip("unicorn not installed")
-
-
 @pytest.mark.parametrize("key", TARGET_KEYS)
 def test_target_report_is_not_worse(key: str) -> None:
     from smfc_fmi.target.build import TARGET_NUMERICS
@@ -123,7 +115,7 @@ def test_target_report_is_not_worse(key: str) -> None:
     if numeric not in TARGET_NUMERICS:
         pytest.fail(f"{key}: {numeric} is no longer a target numeric {TARGET_NUMERICS}")
     require_tool("arm-none-eabi-gcc")
-    _need_unicorn()
+    require_unicorn()
     now = rec.target_entry(example, run_name, numeric, then["profile_steps"])
     bad = rec.target_regressions(now, then)
     assert not bad, (f"example {example}, run {run_name}, numeric {numeric}: target report worse "

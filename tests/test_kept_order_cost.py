@@ -9,11 +9,8 @@ Counted on the emulated LPC1768 (deterministic cycle model, smfc_fmi.target.cort
 
 from __future__ import annotations
 
-import importlib.util
-import os
-
 import pytest
-from conftest import require_tool
+from conftest import require_tool, require_unicorn
 
 import smfc_fmi as sf
 from smfc_fmi.plan import Plan
@@ -58,9 +55,7 @@ def _plan() -> Plan:
 @pytest.mark.parametrize("numeric", ["q16.16", "float32"])
 def test_a_kept_order_skips_the_cold_sort(tmp_path, numeric: str) -> None:
     require_tool("arm-none-eabi-gcc")
-    if importlib.util.find_spec("unicorn") is None:
-        (pytest.fail if os.environ.get("SMFC_REQUIRE_TOOLS") or os.environ.get("CI")
-         else pytest.skip)("the unicorn emulator (pip install unicorn) is not installed")
+    require_unicorn()
     tb = build_target(_plan(), numeric, tmp_path)
     em = emulate(tb, [[0, 0]] * STEPS)
     cold, warm = em.cycles[0], em.cycles[1:]

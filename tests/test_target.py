@@ -7,15 +7,13 @@ Needs arm-none-eabi-gcc and the unicorn emulator: skipped locally when missing, 
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, load_example, require_tool
+from conftest import ROOT, load_example, require_tool, require_unicorn
 
 from smfc_fmi import target as tgt
 from smfc_fmi.backends.fixed import formats
@@ -33,17 +31,10 @@ PROFILE_STEPS = 1500
 FLASH_MAX, RAM_MAX = 16 * 1024, 2 * 1024
 
 
-def _need_unicorn() -> None:
-    if importlib.util.find_spec("unicorn") is None:
-        if os.environ.get("SMFC_REQUIRE_TOOLS") or os.environ.get("CI"):
-            pytest.fail("the unicorn emulator (pip install unicorn) is not installed")
-        pytest.skip("unicorn not installed")
-
-
 @pytest.fixture(scope="session")
 def reports(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, str], dict]:
     require_tool("arm-none-eabi-gcc")
-    _need_unicorn()
+    require_unicorn()
     out = {}
     for numeric in tgt.TARGET_NUMERICS:
         for kind in KINDS:
@@ -129,7 +120,7 @@ IT2_CYCLES_MAX = int(0.015 * 0.015 * 100e6)
 @pytest.fixture(scope="session")
 def it2_report(tmp_path_factory: pytest.TempPathFactory) -> dict:
     require_tool("arm-none-eabi-gcc")
-    _need_unicorn()
+    require_unicorn()
     it2 = load_example(ROOT / "examples" / "it2_pendulum.py")
     run = it2.EXPERIMENT.runs[0]
     return target_report(run.controller.lower(), "q16.16",
@@ -172,7 +163,7 @@ def test_cycle_model() -> None:
 
 def test_cli_target_json(tmp_path: Path) -> None:
     require_tool("arm-none-eabi-gcc")
-    _need_unicorn()
+    require_unicorn()
     proc = subprocess.run([sys.executable, "-m", "smfc_fmi", "target",
                            str(ROOT / "examples" / "pendulum_fuzzy_gain.py"), "--mcu", "lpc1768",
                            "--numeric", "float32", "--run", "conventional", "--json",
@@ -249,7 +240,7 @@ def test_cli_target_float32_it2_does_not_fit() -> None:
     """`smfc target examples/it2_pendulum.py --numeric float32`: over half its 1 ms period
     (pessimistic), so it says so and exits 1; progress goes to stderr; no --out: no out_dir in the report."""
     require_tool("arm-none-eabi-gcc")
-    _need_unicorn()
+    require_unicorn()
     proc = subprocess.run([sys.executable, "-m", "smfc_fmi", "target",
                            str(ROOT / "examples" / "it2_pendulum.py"), "--numeric", "float32",
                            "--steps", "40", "--json"],
@@ -268,7 +259,7 @@ def test_function_profile_accounts_for_every_cycle(tmp_path: Path) -> None:
     cycles of that run (self, and with the soft-float helpers charged to their callers), and
     the step function is charged."""
     require_tool("arm-none-eabi-gcc")
-    _need_unicorn()
+    require_unicorn()
     plan = EX.controller("adaptive_gain").lower()
     tb = tgt.build_target(plan, "float32", tmp_path)
     rows = [[0.01 * k, 0.1, 0.0, 0.05, 0.0][:len(plan.inputs)] for k in range(12)]
